@@ -1,0 +1,9 @@
+#pragma once
+// Each subcommand of `granstiff` lives in its own file and registers itself here.
+#include <CLI/CLI.hpp>
+
+namespace granstiff {
+void register_simulate(CLI::App& app);
+void register_inspect(CLI::App& app);
+void register_solve(CLI::App& app);  // apps/cmd_solve.cpp (libstiff)
+}  // namespace granstiff

@@ -1,0 +1,194 @@
+#include "libdem/engine.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "libdem/forces.hpp"
+#include "libdem/reduce.hpp"
+
+namespace dem {
+
+namespace {
+
+std::uint64_t pair_key(std::int32_t i, std::int32_t j) {
+  const auto a = static_cast<std::uint64_t>(std::min(i, j)), b = static_cast<std::uint64_t>(std::max(i, j));
+  return (a << 32) | b;
+}
+
+// Moves the tangential history of touching pairs from the old list to the new one (matched by
+// particle pair; the cell is at least three cut-offs wide, so a pair has one image in range).
+ContactHistory transfer_history(const PairList& old_pairs, const ContactHistory& old_history,
+                                const PairList& new_pairs) {
+  std::vector<std::pair<std::uint64_t, std::size_t>> old_keys;
+  for (std::size_t k = 0; k < old_pairs.size(); ++k)
+    if (old_history.normal[k].squaredNorm() > 0)
+      old_keys.emplace_back(pair_key(old_pairs.first[k], old_pairs.second[k]), k);
+  std::sort(old_keys.begin(), old_keys.end());
+  ContactHistory h;
+  const std::size_t n = new_pairs.size();
+  h.tangential_force.assign(n, Vec3::Zero());
+  h.normal.assign(n, Vec3::Zero());
+  h.sliding.assign(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint64_t key = pair_key(new_pairs.first[k], new_pairs.second[k]);
+    auto it = std::lower_bound(old_keys.begin(), old_keys.end(), std::make_pair(key, std::size_t{0}));
+    if (it != old_keys.end() && it->first == key) {
+      h.tangential_force[k] = old_history.tangential_force[it->second];
+      h.normal[k] = old_history.normal[it->second];
+      h.sliding[k] = old_history.sliding[it->second];
+    }
+  }
+  return h;
+}
+
+}  // namespace
+
+Mat3 contact_stress(const State& state) {
+  const PairForces& pf = state.pair_forces;
+  Mat3 s = Mat3::Zero();
+  for (std::size_t k = 0; k < pf.overlap.size(); ++k)
+    if (pf.overlap[k] > 0.0) s += pf.distance[k] * pf.force[k] * pf.normal[k].transpose();
+  return -0.5 * (s + s.transpose()) / state.cell.volume();
+}
+
+Engine::Engine(EngineSettings settings, State state)
+    : settings_(settings), state_(std::move(state)) {
+  law_ = HertzMindlin::of(settings_.material, state_.friction);
+  const auto& p = state_.particles;
+  min_mass_ = p.size() ? *std::min_element(p.mass.begin(), p.mass.end()) : 1.0;
+  min_radius_ = p.size() ? *std::min_element(p.radius.begin(), p.radius.end()) : 1.0;
+  if (state_.pairs.position_at_build.size() != p.size()) rebuild_pairs();
+}
+
+void Engine::rebuild_pairs() {
+  PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
+  if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
+  state_.pairs = std::move(fresh);
+  ++rebuilds_;
+}
+
+void Engine::set_friction(double mu) {
+  state_.friction = mu;
+  law_ = HertzMindlin::of(settings_.material, mu);
+  if (mu > 0 && !state_.particles.rotates()) {
+    state_.particles.angular_velocity.assign(state_.particles.size(), Vec3::Zero());
+    state_.particles.torque.assign(state_.particles.size(), Vec3::Zero());
+  }
+  if (mu == 0) {  // a frictionless scene carries no spins and no history
+    state_.particles.angular_velocity.clear();
+    state_.particles.torque.clear();
+    state_.history = ContactHistory{};
+  }
+}
+
+void Engine::initialise_forces() {
+  const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_);
+  update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
+}
+
+void Engine::update_time_step(double k_normal, double k_tangential) {
+  // The stiffest contact sets the step; a spin's stiffness is ~ K_T r^2 / (0.4 m R^2).
+  const double floor_overlap = settings_.floor_overlap * 2.0 * min_radius_;
+  const double k_floor = law_.normal_stiffness(floor_overlap, 0.5 * min_radius_);
+  const double k = std::max({k_normal, 2.5 * k_tangential, k_floor});
+  const double factor = settings_.relaxation == Relaxation::fire ? state_.fire.step_factor : 1.0;
+  state_.time_step = settings_.fixed_time_step > 0
+                         ? settings_.fixed_time_step
+                         : factor * settings_.time_step_safety * std::sqrt(min_mass_ / k);
+}
+
+// Half-kick with Cundall's local non-viscous damping: each force component is reduced by
+// alpha |F| against the velocity's sign, so damping acts on accelerating motion only and needs
+// no tuning to a frequency (what makes it fit for quasi-static relaxation).
+void Engine::kick(double half_dt) {
+  Particles& p = state_.particles;
+  const double alpha = settings_.relaxation == Relaxation::local_damping ? settings_.damping : 0.0;
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const bool spins = p.rotates();
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+  for (std::int64_t a = 0; a < n; ++a) {
+    Vec3 f = p.force[a];
+    for (int c = 0; c < 3; ++c) {
+      const double v = p.velocity[a][c];
+      if (v != 0.0) f[c] -= alpha * std::abs(f[c]) * (v > 0 ? 1.0 : -1.0);
+    }
+    p.velocity[a] += (half_dt / p.mass[a]) * f;
+    if (spins) {
+      Vec3 t = p.torque[a];
+      for (int c = 0; c < 3; ++c) {
+        const double w = p.angular_velocity[a][c];
+        if (w != 0.0) t[c] -= alpha * std::abs(t[c]) * (w > 0 ? 1.0 : -1.0);
+      }
+      p.angular_velocity[a] += (half_dt / p.inertia[a]) * t;
+    }
+  }
+}
+
+void Engine::fire_mix() {
+  Particles& p = state_.particles;
+  FireVariables& f = state_.fire;
+  const FireParameters& par = settings_.fire;
+  const bool spins = p.rotates();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  // Power and norms in mass-weighted form (F/m . v), so light and heavy grains mix alike.
+  const auto sums = fixed_order_sum<3>(n, [&](std::int64_t a) {
+    const Vec3 acc = p.force[a] / p.mass[a];
+    std::array<double, 3> t{acc.dot(p.velocity[a]), p.velocity[a].squaredNorm(), acc.squaredNorm()};
+    if (spins) {
+      const Vec3 wacc = p.torque[a] / p.inertia[a];
+      const double R = p.radius[a];  // spins weighted by R^2 to compare with translations
+      t[0] += R * R * wacc.dot(p.angular_velocity[a]);
+      t[1] += R * R * p.angular_velocity[a].squaredNorm();
+      t[2] += R * R * wacc.squaredNorm();
+    }
+    return t;
+  });
+  const double power = sums[0];
+  if (power > 0.0) {
+    const double scale = sums[2] > 0 ? f.alpha * std::sqrt(sums[1] / sums[2]) : 0.0;
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+    for (std::int64_t a = 0; a < n; ++a) {
+      p.velocity[a] = (1.0 - f.alpha) * p.velocity[a] + scale * (p.force[a] / p.mass[a]);
+      if (spins)
+        p.angular_velocity[a] = (1.0 - f.alpha) * p.angular_velocity[a] + scale * (p.torque[a] / p.inertia[a]);
+    }
+    if (++f.downhill_steps > par.delay) {
+      f.step_factor = std::min(f.step_factor * par.f_increase, par.max_step_factor);
+      f.alpha *= par.f_alpha;
+    }
+  } else {
+    for (auto& v : p.velocity) v.setZero();
+    for (auto& w : p.angular_velocity) w.setZero();
+    f.downhill_steps = 0;
+    f.step_factor = std::max(f.step_factor * par.f_decrease, 0.1);
+    f.alpha = par.alpha_start;
+  }
+}
+
+void Engine::step(const ServoTargets& servo) {
+  const double dt = state_.time_step;
+  const Mat3 D = servo_strain_rate(servo, contact_stress(state_));
+  state_.servo.strain_rate = D;
+
+  kick(0.5 * dt);
+  const Mat3 H_old = state_.cell.H;
+  state_.cell.H = (Mat3::Identity() + dt * D) * H_old;
+  state_.strain += dt * 0.5 * (D + D.transpose());
+  const Mat3 H_inv = state_.cell.H.inverse();
+  Particles& p = state_.particles;
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+  for (std::int64_t a = 0; a < n; ++a) p.position[a] += dt * (H_inv * p.velocity[a]);
+
+  if (needs_rebuild(state_.pairs, p, state_.cell)) rebuild_pairs();
+  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_);
+  kick(0.5 * dt);
+  if (settings_.relaxation == Relaxation::fire) fire_mix();
+
+  state_.time += dt;
+  ++state_.step;
+  ++state_.stage_step;
+  update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
+}
+
+}  // namespace dem

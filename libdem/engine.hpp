@@ -1,0 +1,67 @@
+#pragma once
+// The time stepper: velocity Verlet in reduced coordinates with a homogeneously deforming cell,
+// Cundall's local non-viscous damping for quasi-static relaxation, and a time step derived from
+// the stiffest current contact.
+#include "libdem/contact_law.hpp"
+#include "libdem/servo.hpp"
+#include "libdem/state.hpp"
+
+namespace dem {
+
+enum class Relaxation { local_damping, fire };
+
+// FIRE (Bitzek et al. 2006, with the FIRE 2.0 half-step correction of Guenole et al. 2020):
+// velocities are mixed towards the force direction while the power F.v stays positive and are
+// zeroed when it turns negative; the step grows while going downhill. It needs only forces and
+// power, so it works with torques and friction too.
+struct FireParameters {
+  double alpha_start = 0.1, f_alpha = 0.99, f_increase = 1.1, f_decrease = 0.5;
+  double max_step_factor = 2.5;  // dt_max = this * the stiffness time step
+  int delay = 5;                 // steps downhill before dt grows
+};
+
+struct EngineSettings {
+  Material material;
+  double time_step_safety = 0.2;  // dt = safety * sqrt(m_min / k_max)
+  double skin = 0;                // Verlet skin, m
+  Relaxation relaxation = Relaxation::fire;
+  double damping = 0.7;           // local damping coefficient in [0, 1) (local_damping only)
+  FireParameters fire;
+  double fixed_time_step = 0;     // > 0: use this dt instead (benchmarks against other codes)
+  double floor_overlap = 1e-4;    // k_max is at least K_N at this overlap / (2 R_min): the gas's dt
+};
+
+class Engine {
+ public:
+  Engine(EngineSettings settings, State state);
+
+  // One step with the cell under `servo`. Rebuilds the pair list when the skin is used up.
+  void step(const ServoTargets& servo);
+  // Changes mu; a frictionless -> frictional switch allocates spins and history.
+  void set_friction(double mu);
+  // Forces from the current positions with no motion (a fresh state, or after set_friction).
+  void initialise_forces();
+
+  const State& state() const { return state_; }
+  State& mutable_state() { return state_; }
+  const EngineSettings& settings() const { return settings_; }
+  const HertzMindlin& law() const { return law_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+
+ private:
+  void rebuild_pairs();
+  void kick(double half_dt);
+  void fire_mix();
+  void update_time_step(double k_normal, double k_tangential);
+
+  EngineSettings settings_;
+  State state_;
+  HertzMindlin law_;
+  double min_mass_ = 0, min_radius_ = 0;
+  std::int64_t rebuilds_ = 0;
+};
+
+// Love–Weber stress from the last force evaluation (fast path of measure(), for the servo).
+Mat3 contact_stress(const State& state);
+
+}  // namespace dem

@@ -1,0 +1,34 @@
+#pragma once
+// The force routine: every pair of the Verlet list evaluated by the contact law over one
+// increment, then a fixed-order gather into net force and torque per particle (bitwise the same
+// for any thread count). The DEM step calls it with the increment dt * (velocity, angular
+// velocity); libstiff's finite-difference tests call it (through apply_increment) with a chosen
+// displacement, so the static solve differentiates exactly what the DEM integrates.
+#include <vector>
+
+#include "libdem/contact_law.hpp"
+#include "libdem/state.hpp"
+
+namespace dem {
+
+struct ForceSummary {
+  double max_normal_stiffness = 0;      // largest K_N, N/m (sets the time step)
+  double max_tangential_stiffness = 0;  // largest K_T, N/m
+};
+
+// Positions and cell in `state` are those at the END of the increment; the motion over the
+// increment is dt * particles.velocity (Cartesian, fluctuation part), dt * angular_velocity, and
+// cell_increment = H_end - H_start. Advances state.history, fills state.pair_forces,
+// particles.force and particles.torque. With law.friction == 0 (no history) no tangential force
+// is computed and no torque is written.
+ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                             State& state);
+
+// A quasi-static increment from `state`: particle translations u (Cartesian, m), rotations theta
+// (rad; ignored without friction), and a homogeneous displacement gradient E applied to the cell
+// (H -> (I + E) H). Returns the state after one evaluation of the force routine: its
+// particles.force / torque are the residual whose Jacobian libstiff assembles.
+State apply_increment(const State& state, const HertzMindlin& law, const std::vector<Vec3>& u,
+                      const std::vector<Vec3>& theta, const Mat3& E);
+
+}  // namespace dem

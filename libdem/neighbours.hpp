@@ -1,0 +1,42 @@
+#pragma once
+// Verlet pair list built with cell lists in reduced coordinates, valid for any (sheared,
+// stretched) periodic cell whose face widths hold at least three bins.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "libdem/cell.hpp"
+#include "libdem/particles.hpp"
+
+namespace dem {
+
+struct PairList {
+  std::vector<std::int32_t> first, second;  // i < j is not assumed; each unordered pair once
+  std::vector<Int3> shift;                  // branch l = H (s_j + shift - s_i)
+  // What the list was built against, for the rebuild criterion.
+  std::vector<Vec3> position_at_build;
+  Mat3 cell_at_build = Mat3::Identity();
+  double skin = 0;
+  double max_radius = 0;
+  // Per-particle adjacency in a fixed order, so every force gather sums in the same order
+  // whatever the thread count: pair index * 2 + (1 if the particle is `second`).
+  std::vector<std::int32_t> adjacency_offset, adjacency;
+
+  std::size_t size() const { return first.size(); }
+};
+
+// Wraps positions into [0,1) (updating images), then builds the list of all pairs whose surface
+// gap is below `skin`. Throws if the cell is too thin for the cut-off.
+PairList build_pairs(Particles& particles, const Cell& cell, double skin);
+
+// True when some pair not in the list could have come into contact: twice the largest
+// fluctuation displacement since the build plus the stretch of any branch by the cell's
+// deformation since the build exceed the skin (DESIGN.md §7).
+bool needs_rebuild(const PairList& pairs, const Particles& particles, const Cell& cell);
+
+// Every pair in contact range by brute force over all images within one cell of the minimum:
+// the reference the cell-list build is tested against.
+std::vector<std::array<std::int64_t, 5>> brute_force_pairs(const Particles& particles,
+                                                           const Cell& cell, double skin);
+
+}  // namespace dem

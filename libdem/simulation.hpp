@@ -1,0 +1,26 @@
+#pragma once
+// A scene run into a directory: DIR/<label>.h5 at the stages that name a checkpoint,
+// DIR/restart.h5 (always the latest restart point), DIR/history.h5, DIR/scene.toml.
+#include <functional>
+#include <string>
+
+#include "libdem/checkpoint.hpp"
+#include "libdem/scene.hpp"
+
+namespace dem {
+
+struct SimulationOptions {
+  bool resume = false;  // continue from DIR/restart.h5
+  std::function<void(double fraction, const std::string& status)> progress;
+};
+
+struct SimulationResult {
+  Observables final;
+  std::vector<std::string> checkpoints;  // paths of the labelled checkpoints written this run
+  double seconds = 0;
+  std::int64_t steps = 0;  // steps taken by this run (not counting those before a resume)
+};
+
+SimulationResult simulate(const Scene& scene, const std::string& out_dir, const SimulationOptions& options);
+
+}  // namespace dem

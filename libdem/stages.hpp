@@ -1,0 +1,38 @@
+#pragma once
+// Runs a scene's stages on an engine, resumably: everything the loop decides depends only on
+// the state (stage index, stage step, global step), so a run restarted from any checkpoint takes
+// exactly the same steps as an uninterrupted one.
+#include <functional>
+#include <string>
+
+#include "libdem/engine.hpp"
+#include "libdem/observables.hpp"
+#include "libdem/scene.hpp"
+
+namespace dem {
+
+// The state after the `generate` stage: a random non-overlapping gas (random sequential
+// addition in a cubic cell), at rest, with the pair list built and stage_index = 1.
+State generate_gas(const Scene& scene);
+
+struct RunHooks {
+  // A labelled checkpoint at the end of a stage (label from the scene).
+  std::function<void(const State&, const std::string& label)> stage_checkpoint;
+  // Every scene.checkpoint_interval steps: the restart point.
+  std::function<void(const State&)> restart_checkpoint;
+  std::function<void(const Observables&)> history_row;
+  // Progress in [0, 1] over the whole scene, with a one-line status.
+  std::function<void(double fraction, const std::string& status)> progress;
+};
+
+struct StageFailure : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Engine settings of the scene, with the state's friction.
+Engine make_engine(const Scene& scene, State state);
+
+// Runs from the state's stage_index / stage_step to the end of the scene.
+void run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks);
+
+}  // namespace dem

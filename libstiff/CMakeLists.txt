@@ -1,0 +1,24 @@
+# libstiff: contact network -> sparse stiffness -> A_ijkl -> symmetry diagnostics.
+# SuiteSparse 5 (Debian) ships no CMake config: find its headers and libraries directly.
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+set(SUITESPARSE_LIBRARIES)
+foreach(lib cholmod umfpack amd colamd suitesparseconfig)
+  find_library(SUITESPARSE_${lib}_LIBRARY ${lib} REQUIRED)
+  list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
+endforeach()
+
+add_library(stiff
+  network.cpp
+  network_checkpoint.cpp
+  contact_jacobian.cpp
+  assembly.cpp
+  rattlers.cpp
+  floppy.cpp
+  solvers.cpp
+  tensor.cpp
+  transverse_isotropy.cpp
+  static_solve.cpp
+)
+target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(stiff PUBLIC dem Eigen3::Eigen PRIVATE ${SUITESPARSE_LIBRARIES})
+target_compile_options(stiff PRIVATE -Wall -Wextra)

@@ -1,0 +1,264 @@
+#include "libstiff/solvers.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseLU>
+
+extern "C" {
+#include <cholmod.h>
+#include <umfpack.h>
+}
+
+namespace stiff {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// A CHOLMOD view of Eigen's compressed column arrays (no copy).
+cholmod_sparse view(const SparseMatrix& K, int stype) {
+  cholmod_sparse A{};
+  A.nrow = static_cast<size_t>(K.rows());
+  A.ncol = static_cast<size_t>(K.cols());
+  A.nzmax = static_cast<size_t>(K.nonZeros());
+  A.p = const_cast<int*>(K.outerIndexPtr());
+  A.i = const_cast<int*>(K.innerIndexPtr());
+  A.x = const_cast<double*>(K.valuePtr());
+  A.stype = stype;
+  A.itype = CHOLMOD_INT;
+  A.xtype = CHOLMOD_REAL;
+  A.dtype = CHOLMOD_DOUBLE;
+  A.sorted = 1;
+  A.packed = 1;
+  return A;
+}
+
+std::string cholmod_ordering(int o) {
+  switch (o) {
+    case CHOLMOD_NATURAL: return "natural";
+    case CHOLMOD_GIVEN: return "given";
+    case CHOLMOD_AMD: return "AMD";
+    case CHOLMOD_METIS: return "METIS";
+    case CHOLMOD_NESDIS: return "NESDIS";
+    case CHOLMOD_COLAMD: return "COLAMD";
+    default: return "unknown (" + std::to_string(o) + ")";
+  }
+}
+
+Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B) {
+  Solution out;
+  out.report.backend = "cholmod";
+  cholmod_common c;
+  cholmod_start(&c);
+  c.quick_return_if_not_posdef = 1;
+  c.print = 0;  // failures are reported through SolverReport, not printed
+  // Always LL^T: a simplicial LDL^T would factorise an indefinite K without complaint, and
+  // "not positive definite" is a diagnostic we owe the user (an unstable network).
+  c.supernodal = CHOLMOD_SUPERNODAL;
+  cholmod_sparse A = view(K, 1);  // upper triangle
+  auto t0 = Clock::now();
+  cholmod_factor* L = cholmod_analyze(&A, &c);
+  out.report.analyse_seconds = seconds_since(t0);
+  if (!L) {
+    cholmod_finish(&c);
+    throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c.status) + ")");
+  }
+  out.report.ordering = cholmod_ordering(L->ordering);
+  t0 = Clock::now();
+  cholmod_factorize(&A, L, &c);
+  out.report.factorise_seconds = seconds_since(t0);
+  out.report.method = L->is_super ? "supernodal LL^T" : (L->is_ll ? "simplicial LL^T" : "simplicial LDL^T");
+  out.report.factor_nonzeros = c.lnz;
+  out.report.flops = c.fl;
+  if (c.status == CHOLMOD_NOT_POSDEF || L->minor < L->n) {
+    out.report.failed = true;
+    out.report.problem = "K is not positive definite (CHOLMOD stopped at column " + std::to_string(L->minor) +
+                         " of " + std::to_string(L->n) + ")";
+    out.x = Eigen::MatrixXd::Constant(B.rows(), B.cols(), std::nan(""));
+    cholmod_free_factor(&L, &c);
+    cholmod_finish(&c);
+    return out;
+  }
+  out.report.rcond = cholmod_rcond(L, &c);
+  t0 = Clock::now();
+  Eigen::MatrixXd rhs = B;
+  cholmod_dense b{};
+  b.nrow = static_cast<size_t>(rhs.rows());
+  b.ncol = static_cast<size_t>(rhs.cols());
+  b.nzmax = b.nrow * b.ncol;
+  b.d = b.nrow;
+  b.x = rhs.data();
+  b.xtype = CHOLMOD_REAL;
+  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
+  out.report.solve_seconds = seconds_since(t0);
+  out.x = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(X->x), B.rows(), B.cols());
+  cholmod_free_dense(&X, &c);
+  cholmod_free_factor(&L, &c);
+  cholmod_finish(&c);
+  return out;
+}
+
+std::string umfpack_ordering(double o) {
+  switch (static_cast<int>(o)) {
+    case UMFPACK_ORDERING_CHOLMOD: return "CHOLMOD (AMD/COLAMD, then METIS if better)";
+    case UMFPACK_ORDERING_AMD: return "AMD";
+    case UMFPACK_ORDERING_GIVEN: return "given";
+    case UMFPACK_ORDERING_METIS: return "METIS";
+    case UMFPACK_ORDERING_BEST: return "best";
+    case UMFPACK_ORDERING_NONE: return "none";
+    default: return "unknown";
+  }
+}
+
+Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B) {
+  Solution out;
+  out.report.backend = "umfpack";
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_di_defaults(control);
+  const int n = static_cast<int>(K.rows());
+  const int* Ap = K.outerIndexPtr();
+  const int* Ai = K.innerIndexPtr();
+  const double* Ax = K.valuePtr();
+  void* symbolic = nullptr;
+  void* numeric = nullptr;
+  auto t0 = Clock::now();
+  int status = umfpack_di_symbolic(n, n, Ap, Ai, Ax, &symbolic, control, info);
+  out.report.analyse_seconds = seconds_since(t0);
+  if (status != UMFPACK_OK) throw std::runtime_error("umfpack_di_symbolic failed (status " + std::to_string(status) + ")");
+  t0 = Clock::now();
+  status = umfpack_di_numeric(Ap, Ai, Ax, symbolic, &numeric, control, info);
+  out.report.factorise_seconds = seconds_since(t0);
+  umfpack_di_free_symbolic(&symbolic);
+  out.report.ordering = umfpack_ordering(info[UMFPACK_ORDERING_USED]);
+  const int strategy = static_cast<int>(info[UMFPACK_STRATEGY_USED]);
+  out.report.method = std::string("LU (") +
+                      (strategy == UMFPACK_STRATEGY_SYMMETRIC ? "symmetric" : "unsymmetric") + " strategy)";
+  out.report.rcond = info[UMFPACK_RCOND];
+  out.report.factor_nonzeros = info[UMFPACK_LNZ] + info[UMFPACK_UNZ];
+  out.report.flops = info[UMFPACK_FLOPS];
+  if (status == UMFPACK_WARNING_singular_matrix) {
+    out.report.failed = true;
+    out.report.problem = "K is singular (UMFPACK found a zero pivot)";
+  } else if (status != UMFPACK_OK) {
+    umfpack_di_free_numeric(&numeric);
+    throw std::runtime_error("umfpack_di_numeric failed (status " + std::to_string(status) + ")");
+  }
+  out.x.resize(B.rows(), B.cols());
+  t0 = Clock::now();
+  for (int k = 0; k < B.cols(); ++k) {
+    const Eigen::VectorXd b = B.col(k);
+    Eigen::VectorXd x(B.rows());
+    umfpack_di_solve(UMFPACK_A, Ap, Ai, Ax, x.data(), b.data(), numeric, control, info);
+    out.x.col(k) = x;
+  }
+  out.report.solve_seconds = seconds_since(t0);
+  umfpack_di_free_numeric(&numeric);
+  return out;
+}
+
+template <class Factorisation>
+Solution solve_eigen(const SparseMatrix& K, const Eigen::MatrixXd& B, const char* method) {
+  Solution out;
+  out.report.backend = "eigen";
+  out.report.method = method;
+  Factorisation f;
+  auto t0 = Clock::now();
+  f.analyzePattern(K);
+  out.report.analyse_seconds = seconds_since(t0);
+  t0 = Clock::now();
+  f.factorize(K);
+  out.report.factorise_seconds = seconds_since(t0);
+  if (f.info() != Eigen::Success) {
+    out.report.failed = true;
+    out.report.problem = std::string("K is singular (Eigen ") + method + " failed)";
+    out.x = Eigen::MatrixXd::Constant(B.rows(), B.cols(), std::nan(""));
+    return out;
+  }
+  t0 = Clock::now();
+  out.x = f.solve(B);
+  out.report.solve_seconds = seconds_since(t0);
+  if constexpr (std::is_same_v<Factorisation, Eigen::SimplicialLDLT<SparseMatrix, Eigen::Upper>>) {
+    const Eigen::VectorXd d = f.vectorD().cwiseAbs();
+    out.report.rcond = d.size() ? d.minCoeff() / d.maxCoeff() : 1.0;  // pivot ratio, as CHOLMOD's
+    out.report.ordering = "AMD";
+    if (f.vectorD().minCoeff() <= 0.0) {
+      out.report.failed = true;
+      out.report.problem = "K is not positive definite (Eigen LDL^T has a non-positive pivot)";
+    }
+  } else {
+    out.report.ordering = "COLAMD";
+  }
+  return out;
+}
+
+}  // namespace
+
+Backend parse_backend(const std::string& name) {
+  if (name == "auto" || name == "automatic") return Backend::automatic;
+  if (name == "cholmod") return Backend::cholmod;
+  if (name == "umfpack") return Backend::umfpack;
+  if (name == "eigen") return Backend::eigen;
+  throw std::invalid_argument("solver: unknown backend '" + name + "' (cholmod, umfpack, eigen or auto)");
+}
+
+std::string to_string(Backend b) {
+  switch (b) {
+    case Backend::automatic: return "auto";
+    case Backend::cholmod: return "cholmod";
+    case Backend::umfpack: return "umfpack";
+    case Backend::eigen: return "eigen";
+  }
+  return "?";
+}
+
+double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eigen::MatrixXd& B) {
+  double k_inf = 0;
+  {
+    Eigen::VectorXd row_sums = Eigen::VectorXd::Zero(K.rows());
+    for (int j = 0; j < K.outerSize(); ++j)
+      for (SparseMatrix::InnerIterator it(K, j); it; ++it) row_sums[it.row()] += std::abs(it.value());
+    k_inf = row_sums.size() ? row_sums.maxCoeff() : 0.0;
+  }
+  const Eigen::MatrixXd r = K * x - B;
+  double worst = 0;
+  for (int c = 0; c < B.cols(); ++c) {
+    const double denom = k_inf * x.col(c).cwiseAbs().maxCoeff() + B.col(c).cwiseAbs().maxCoeff();
+    const double e = r.col(c).cwiseAbs().maxCoeff();
+    worst = std::max(worst, denom > 0 ? e / denom : (e > 0 ? INFINITY : 0.0));
+    if (!std::isfinite(e)) worst = INFINITY;
+  }
+  return worst;
+}
+
+Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric) {
+  if (K.rows() == 0) {
+    Solution empty;
+    empty.x = Eigen::MatrixXd::Zero(0, B.cols());
+    empty.report.backend = to_string(backend);
+    empty.report.residual = 0;
+    return empty;
+  }
+  if (backend == Backend::automatic) backend = symmetric ? Backend::cholmod : Backend::umfpack;
+  if (backend == Backend::cholmod && !symmetric)
+    throw std::invalid_argument("solver: cholmod needs a symmetric K, and this one is not (prestress or sliding "
+                                "terms); use --solver umfpack or eigen");
+  Solution s;
+  switch (backend) {
+    case Backend::cholmod: s = solve_cholmod(K, B); break;
+    case Backend::umfpack: s = solve_umfpack(K, B); break;
+    default:
+      s = symmetric ? solve_eigen<Eigen::SimplicialLDLT<SparseMatrix, Eigen::Upper>>(K, B, "simplicial LDL^T")
+                    : solve_eigen<Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>>>(K, B, "supernodal LU");
+  }
+  s.report.residual = s.report.failed && !s.x.allFinite() ? INFINITY : backward_error(K, s.x, B);
+  return s;
+}
+
+}  // namespace stiff

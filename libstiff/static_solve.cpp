@@ -1,0 +1,321 @@
+#include "libstiff/static_solve.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "libstiff/assembly.hpp"
+#include "libstiff/rattlers.hpp"
+#include "libstiff/voigt.hpp"
+
+namespace stiff {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// Below this the backend's reciprocal condition estimate means "numerically singular".
+constexpr double singular_rcond = 1e-13;
+// Tether for a globally singular K, relative to its largest diagonal entry.
+constexpr double tether_scale = 1e-9;
+// Relative residual of the untethered system above which the load excites a floppy mode.
+constexpr double excitation_residual = 1e-6;
+
+struct ColumnsSolved {
+  Assembly assembly;
+  Eigen::MatrixXd X;  // K X = L, so q = -X
+  std::vector<FloppyMode> modes;
+  SolverReport report;
+  bool singular = false;
+  double tether = 0;
+  double residual = 0;  // max over columns ||K x - L|| / ||L|| of the untethered K
+  std::vector<std::string> warnings;
+};
+
+std::string sci(double v) {
+  std::ostringstream s;
+  s.precision(3);
+  s << std::scientific << v;
+  return s.str();
+}
+
+ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const RattlerRemoval& rattlers,
+                            const std::vector<ContactState>& states, const SolveOptions& opt, Timings& t) {
+  ColumnsSolved out;
+  auto t0 = Clock::now();
+  AssemblyOptions aopt;
+  aopt.geometric = opt.geometric;
+  aopt.contact_state = states;
+  aopt.contact_active = rattlers.active_contact;
+  out.assembly = assemble(net, dofs, aopt);
+  t.assembly += seconds_since(t0);
+
+  t0 = Clock::now();
+  const SparseMatrix& K = out.assembly.K;
+  const Eigen::MatrixXd& L = out.assembly.load;
+  out.modes = find_spin_modes(K, L, dofs);
+  SparseMatrix K_solve = K;
+  if (!out.modes.empty()) tether_spin_modes(K_solve, dofs, out.modes);
+  t.floppy += seconds_since(t0);
+
+  const bool symmetric = out.assembly.symmetric;
+  // Rotations are measured in lengths (R_mean theta) for the factorisation, so that K's entries
+  // share one unit: otherwise the pivots differ by (R/1 m)^2 and every condition estimate would
+  // be dominated by the choice of units. The symmetric scaling D K D keeps K's symmetry.
+  Eigen::VectorXd D = Eigen::VectorXd::Ones(K.rows());
+  if (dofs.rotations) {
+    double mean_radius = 0;
+    for (double r : net.radius) mean_radius += r;
+    mean_radius /= static_cast<double>(net.n_particles());
+    for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
+      if (dofs.rotation[p] >= 0) D.segment<3>(dofs.rotation[p]).setConstant(1.0 / mean_radius);
+  }
+  K_solve = D.asDiagonal() * K_solve * D.asDiagonal();
+  const Eigen::MatrixXd L_scaled = D.asDiagonal() * L;
+  Solution s = solve(K_solve, L_scaled, opt.backend, symmetric);
+  auto numerically_singular = [](const SolverReport& r) {
+    return r.failed || (std::isfinite(r.rcond) && r.rcond < singular_rcond) || !std::isfinite(r.residual);
+  };
+  auto add_times = [&](const SolverReport& r) {
+    t.analyse += r.analyse_seconds;
+    t.factorise += r.factorise_seconds;
+    t.solve += r.solve_seconds;
+  };
+  add_times(s.report);
+  if (numerically_singular(s.report)) {
+    out.warnings.push_back(s.report.failed ? s.report.problem
+                                           : "K is numerically singular (" + s.report.backend + " rcond " +
+                                                 sci(s.report.rcond) + ")");
+    // A symmetric K that CHOLMOD refuses may be indefinite but regular (prestress can make a
+    // network unstable): LU answers that; a truly singular one is tethered below.
+    if (s.report.backend != "umfpack") {
+      Solution lu = solve(K_solve, L_scaled, Backend::umfpack, false);
+      add_times(lu.report);
+      if (!numerically_singular(lu.report)) {
+        out.warnings.push_back("solved by UMFPACK LU instead: K is regular but not positive definite "
+                               "(an unstable network, or negative prestress stiffness)");
+        s = lu;
+      }
+    }
+    if (numerically_singular(s.report)) {
+      double dmax = 0;
+      for (int k = 0; k < K_solve.rows(); ++k) dmax = std::max(dmax, std::abs(K_solve.coeff(k, k)));
+      out.tether = tether_scale * dmax;
+      SparseMatrix I(K_solve.rows(), K_solve.cols());
+      I.setIdentity();
+      const SparseMatrix K_tethered = K_solve + out.tether * I;
+      s = solve(K_tethered, L_scaled, Backend::umfpack, false);
+      add_times(s.report);
+      out.singular = true;
+      out.warnings.push_back("K is singular beyond the local spin modes (collective floppy modes): solved with a "
+                             "tether of " + sci(out.tether) + " N/m on every unknown");
+    }
+  }
+  out.report = s.report;
+  out.X = D.asDiagonal() * s.x;
+  // The answer is that of the untethered network only if the load lies in K's range.
+  const Eigen::MatrixXd r = K * out.X - L;
+  for (int c = 0; c < L.cols(); ++c) {
+    const double ln = L.col(c).norm();
+    const double rn = r.col(c).norm();
+    if (ln > 0) out.residual = std::max(out.residual, rn / ln);
+    else if (rn > 0) out.residual = std::max(out.residual, rn / (K.norm() * out.X.col(c).norm()));
+  }
+  if (!std::isfinite(out.residual)) out.residual = INFINITY;
+  return out;
+}
+
+struct Motion {
+  Vec3 dl, theta_i, theta_j;
+};
+
+Motion contact_motion(const ContactNetwork& net, const DofMap& dofs, std::size_t c, const Eigen::VectorXd& q,
+                      const Mat3& E) {
+  auto u = [&](std::int32_t p) { return dofs.translation[p] >= 0 ? Vec3(q.segment<3>(dofs.translation[p])) : Vec3::Zero(); };
+  auto th = [&](std::int32_t p) { return dofs.rotation[p] >= 0 ? Vec3(q.segment<3>(dofs.rotation[p])) : Vec3::Zero(); };
+  const std::int32_t i = net.first[c], j = net.second[c];
+  return {E * net.branch[c] + u(j) - u(i), th(i), th(j)};
+}
+
+// Plastic multiplier rates of the candidates (contacts at the cap) for column m's increment,
+// and the consistency counts against the assumed states.
+ColumnConsistency check_column(const ContactNetwork& net, const DofMap& dofs, const RattlerRemoval& rattlers,
+                               const std::vector<std::uint8_t>& candidate, const std::vector<ContactState>& states,
+                               const Eigen::VectorXd& q, int m, double probe_strain,
+                               std::vector<std::size_t>* violators) {
+  ColumnConsistency cc;
+  const Mat3 E = unit_strain(m);
+  for (std::size_t c = 0; c < net.n_contacts(); ++c) {
+    if (!rattlers.active_contact[c]) continue;
+    const Motion mo = contact_motion(net, dofs, c, q, E);
+    const double dfN = -net.normal_stiffness[c] * net.normal[c].dot(mo.dl);
+    if (net.normal_force[c] + probe_strain * dfN < 0) ++cc.n_opening;
+    if (!candidate[c]) continue;
+    const double lambda = plastic_multiplier_rate(net, c, mo.dl, mo.theta_i, mo.theta_j);
+    const double scale = net.tangential_stiffness[c] * mo.dl.norm() + 1e-300;
+    const bool sliding = states[c] == ContactState::sliding;
+    if (sliding) {
+      ++cc.n_sliding_assumed;
+      if (lambda < -1e-10 * scale) {
+        ++cc.n_stop_sliding;
+        if (violators) violators->push_back(c);
+      }
+    } else if (lambda > 1e-10 * scale) {
+      ++cc.n_start_sliding;
+      if (violators) violators->push_back(c);
+    }
+  }
+  return cc;
+}
+
+}  // namespace
+
+ContactMode parse_contact_mode(const std::string& s) {
+  if (s == "frozen") return ContactMode::frozen;
+  if (s == "sliding") return ContactMode::sliding;
+  throw std::invalid_argument("--contacts: unknown value '" + s + "' (frozen or sliding)");
+}
+Direction parse_direction(const std::string& s) {
+  if (s == "loading") return Direction::loading;
+  if (s == "unloading") return Direction::unloading;
+  throw std::invalid_argument("--direction: unknown value '" + s + "' (loading or unloading)");
+}
+std::string to_string(ContactMode m) { return m == ContactMode::frozen ? "frozen" : "sliding"; }
+std::string to_string(Direction d) { return d == Direction::loading ? "loading" : "unloading"; }
+
+StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& opt) {
+  const auto t_start = Clock::now();
+  StaticSolveResult R;
+  R.options = opt;
+  R.n_particles = net.n_particles();
+  R.n_contacts = net.n_contacts();
+  R.rotations = net.rotations();
+
+  auto t0 = Clock::now();
+  const RattlerRemoval rattlers = remove_rattlers(net);
+  R.timings.rattlers = seconds_since(t0);
+  R.n_rattlers = rattlers.n_rattlers;
+  R.rattler_passes = rattlers.passes;
+  for (auto a : rattlers.active_contact) R.n_active_contacts += a;
+  for (std::size_t p = 0; p < net.n_particles(); ++p)
+    if (rattlers.active_particle[p]) {
+      R.pinned_particle = static_cast<std::int32_t>(p);
+      break;
+    }
+  if (R.pinned_particle < 0)
+    throw std::runtime_error("static solve: no particle is held by the network (all " + std::to_string(R.n_particles) +
+                             " are rattlers with fewer than " + std::to_string(rattlers.min_contacts) + " contacts)");
+  const DofMap dofs = make_dofs(rattlers.active_particle, R.rotations, R.pinned_particle);
+  R.n_unknowns = static_cast<std::size_t>(dofs.size);
+
+  // State of the network: stress, balance, stiffness range.
+  {
+    const double V = net.volume();
+    std::vector<Vec3> net_force(net.n_particles(), Vec3::Zero());
+    double sum_contact = 0;
+    R.min_normal_stiffness = INFINITY;
+    for (std::size_t c = 0; c < net.n_contacts(); ++c) {
+      if (!rattlers.active_contact[c]) continue;
+      const Vec3 F = net.contact_force(c);
+      R.stress -= F * net.branch[c].transpose() / V;
+      net_force[net.second[c]] += F;
+      net_force[net.first[c]] -= F;
+      sum_contact += F.norm();
+      R.min_normal_stiffness = std::min(R.min_normal_stiffness, net.normal_stiffness[c]);
+      R.max_normal_stiffness = std::max(R.max_normal_stiffness, net.normal_stiffness[c]);
+    }
+    R.stress = 0.5 * (R.stress + R.stress.transpose());
+    R.pressure = -R.stress.trace() / 3.0;
+    double sum_net = 0;
+    std::size_t n_active = 0;
+    for (std::size_t p = 0; p < net.n_particles(); ++p)
+      if (rattlers.active_particle[p]) sum_net += net_force[p].norm(), ++n_active;
+    if (sum_contact > 0 && n_active > 0)
+      R.unbalanced_force_ratio = (sum_net / n_active) / (sum_contact / R.n_active_contacts);
+    if (R.unbalanced_force_ratio > 1e-3)
+      R.warnings.push_back("the network is not in equilibrium (unbalanced force ratio " + sci(R.unbalanced_force_ratio) +
+                           "): the tangent is that of a non-equilibrium state");
+    if (R.max_normal_stiffness > 1e8 * R.min_normal_stiffness)
+      R.warnings.push_back("normal stiffnesses span " + sci(R.max_normal_stiffness / R.min_normal_stiffness) +
+                           " (contacts with vanishing overlap): expect an ill-conditioned K");
+  }
+
+  // Contacts at the Coulomb cap, and the slip state each is assumed to be in.
+  std::vector<std::uint8_t> candidate(net.n_contacts(), 0);
+  std::vector<ContactState> states(net.n_contacts(), ContactState::sticking);
+  if (opt.contacts == ContactMode::sliding) {
+    for (std::size_t c = 0; c < net.n_contacts(); ++c) {
+      candidate[c] = rattlers.active_contact[c] && net.sliding[c] && net.tangential_stiffness[c] > 0 &&
+                     net.tangential_force[c].squaredNorm() > 0;
+      if (candidate[c] && opt.direction == Direction::loading) states[c] = ContactState::sliding;
+    }
+  }
+  for (auto s : states) R.n_sliding += s == ContactState::sliding;
+
+  ColumnsSolved solved = solve_columns(net, dofs, rattlers, states, opt, R.timings);
+  R.A_affine = solved.assembly.stress_strain;
+  R.asymmetry = asymmetry(solved.assembly.K);
+  t0 = Clock::now();
+  R.A = solved.assembly.stress_strain - solved.assembly.stress_dofs * solved.X;
+  R.timings.tensor += seconds_since(t0);
+  R.floppy_modes = solved.modes;
+  R.singular = solved.singular;
+  R.global_tether = solved.tether;
+  R.residual = solved.residual;
+  R.solver = solved.report;
+  R.dofs = dofs;
+  R.fluctuations = -solved.X;
+  for (const auto& w : solved.warnings) R.warnings.push_back(w);
+
+  if (opt.contacts == ContactMode::sliding) {
+    for (int m = 0; m < 6; ++m) {
+      std::vector<std::size_t> violators;
+      R.consistency[m] = check_column(net, dofs, rattlers, candidate, states, -solved.X.col(m), m, opt.probe_strain,
+                                      opt.consistent ? &violators : nullptr);
+      if (!opt.consistent || violators.empty()) continue;
+      // Active-set iteration for this column: flip every violator, re-solve, until the assumed
+      // states agree with the increment they produce.
+      std::vector<ContactState> col_states = states;
+      int iterations = 1;
+      bool converged = false;
+      while (iterations < opt.max_active_set_iterations) {
+        for (std::size_t c : violators)
+          col_states[c] = col_states[c] == ContactState::sliding ? ContactState::sticking : ContactState::sliding;
+        ColumnsSolved again = solve_columns(net, dofs, rattlers, col_states, opt, R.timings);
+        ++iterations;
+        violators.clear();
+        const Eigen::VectorXd q = -again.X.col(m);
+        ColumnConsistency cc = check_column(net, dofs, rattlers, candidate, col_states, q, m, opt.probe_strain, &violators);
+        t0 = Clock::now();
+        R.A.col(m) = again.assembly.stress_strain.col(m) - again.assembly.stress_dofs * again.X.col(m);
+        R.A_affine.col(m) = again.assembly.stress_strain.col(m);
+        R.fluctuations.col(m) = q;
+        R.timings.tensor += seconds_since(t0);
+        R.residual = std::max(R.residual, again.residual);
+        R.consistency[m] = cc;
+        if (violators.empty()) {
+          converged = true;
+          break;
+        }
+      }
+      R.consistency[m].iterations = iterations;
+      R.consistency[m].converged = converged;
+      if (!converged)
+        R.warnings.push_back("active set of strain column " + std::to_string(m) + " did not settle in " +
+                             std::to_string(iterations) + " solves");
+    }
+  }
+
+  for (const FloppyMode& f : R.floppy_modes)
+    if (f.excited) R.defined = false;
+  if (R.residual > excitation_residual) R.defined = false;
+  if (!R.defined)
+    R.warnings.push_back("the strain load excites floppy modes (relative residual " + sci(R.residual) +
+                         "): A is not determined by this network");
+  R.timings.total = seconds_since(t_start);
+  return R;
+}
+
+}  // namespace stiff

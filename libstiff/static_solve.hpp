@@ -1,0 +1,76 @@
+#pragma once
+// The static solve of a contact network: rattlers out, K and the six strain loads assembled as
+// exact Jacobians, floppy spins tethered, one factorisation for all six columns, then
+// A = S_E - S_q K^-1 L and its diagnostics. Nothing here is silent: every fallback is reported.
+#include <array>
+#include <string>
+#include <vector>
+
+#include "libstiff/floppy.hpp"
+#include "libstiff/network.hpp"
+#include "libstiff/solvers.hpp"
+#include "libstiff/transverse_isotropy.hpp"
+
+namespace stiff {
+
+enum class ContactMode { frozen, sliding };
+enum class Direction { loading, unloading };
+ContactMode parse_contact_mode(const std::string& s);  // "frozen" | "sliding"
+Direction parse_direction(const std::string& s);       // "loading" | "unloading"
+std::string to_string(ContactMode m);
+std::string to_string(Direction d);
+
+struct SolveOptions {
+  ContactMode contacts = ContactMode::frozen;
+  Direction direction = Direction::loading;
+  bool geometric = true;
+  bool consistent = false;  // active-set iteration per strain column (sliding only)
+  Backend backend = Backend::automatic;
+  int max_active_set_iterations = 30;
+  double probe_strain = 1e-6;  // amplitude at which opening contacts are counted
+};
+
+// Whether the assumed slip states agree with the solved increment, for one strain column.
+struct ColumnConsistency {
+  int n_sliding_assumed = 0;
+  int n_stop_sliding = 0;   // assumed sliding, negative plastic multiplier: would stick
+  int n_start_sliding = 0;  // at the cap, assumed sticking, positive multiplier: would slide
+  int n_opening = 0;        // f_N + probe_strain * d f_N < 0
+  int iterations = 1;       // solves done for this column (> 1 with --consistent)
+  bool converged = true;    // --consistent reached an active set with no violations
+};
+
+struct Timings {
+  double rattlers = 0, assembly = 0, floppy = 0, analyse = 0, factorise = 0, solve = 0, tensor = 0, total = 0;
+};
+
+struct StaticSolveResult {
+  SolveOptions options;
+  Matrix6 A = Matrix6::Zero();         // components A_(ij)(kl), Pa (tensor.hpp)
+  Matrix6 A_affine = Matrix6::Zero();  // the same network, every particle following the strain
+  Mat3 stress = Mat3::Zero();          // Love–Weber, active contacts, Pa
+  double pressure = 0;
+  std::size_t n_particles = 0, n_contacts = 0, n_rattlers = 0, n_active_contacts = 0, n_unknowns = 0;
+  std::size_t n_sliding = 0;  // contacts at the cap treated as sliding (loading, sliding mode)
+  int rattler_passes = 0;
+  bool rotations = false;
+  std::int32_t pinned_particle = -1;
+  std::vector<FloppyMode> floppy_modes;  // local spin modes, tethered
+  bool singular = false;      // K (after tethering local modes) numerically singular: tethered globally
+  double global_tether = 0;   // the tether used then (added to every diagonal entry)
+  bool defined = true;        // false: the load excites a floppy mode, A is not determined
+  double residual = 0;        // backward error of the untethered system K x = L
+  double asymmetry = 0;       // max |K - K^T| / max |K|
+  double unbalanced_force_ratio = 0;  // mean |net force| / mean |contact force| over active particles
+  double min_normal_stiffness = 0, max_normal_stiffness = 0;
+  SolverReport solver;
+  DofMap dofs;                     // numbering of the unknowns
+  Eigen::MatrixXd fluctuations;    // dof x 6: the solved (u, theta) of each strain column, q = -K^-1 L
+  std::array<ColumnConsistency, 6> consistency{};
+  std::vector<std::string> warnings;
+  Timings timings;
+};
+
+StaticSolveResult static_solve(const ContactNetwork& network, const SolveOptions& options);
+
+}  // namespace stiff

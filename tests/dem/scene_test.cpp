@@ -1,0 +1,78 @@
+// Bad scenes give a message naming the file, the line, the key and the value.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "libdem/scene.hpp"
+#include "tests/dem/small_scene.hpp"
+
+using namespace dem;
+using ::testing::HasSubstr;
+
+namespace {
+std::string error_of(const std::string& text) {
+  try {
+    parse_scene(text, "bad.toml");
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  s.replace(s.find(from), from.size(), to);
+  return s;
+}
+}  // namespace
+
+TEST(Scene, ShippedScenesParse) {
+  for (const char* name : {"reference", "quick"}) {
+    const Scene s = read_scene(std::string(GRANSTIFF_SOURCE_DIR) + "/data/scenes/" + name + ".toml");
+    EXPECT_EQ(s.stages.size(), 3u);
+    EXPECT_DOUBLE_EQ(s.material.shear_modulus, 29e9);
+    EXPECT_DOUBLE_EQ(s.diameter, 2e-4);
+    EXPECT_DOUBLE_EQ(std::get<CompressStage>(s.stages[2]).friction, 0.4);
+    EXPECT_DOUBLE_EQ(std::get<CompressStage>(s.stages[2]).pressure, 976e3);
+  }
+  EXPECT_EQ(read_scene(std::string(GRANSTIFF_SOURCE_DIR) + "/data/scenes/reference.toml").count, 10000);
+}
+
+TEST(Scene, UnknownKeyNamesFileLineKeyValue) {
+  const std::string text = replace(small_scene_text(100, 1e5, 0.4), "poisson = 0.2\n", "poisson = 0.2\npoison = 3\n");
+  const std::string e = error_of(text);
+  EXPECT_THAT(e, HasSubstr("bad.toml:8"));
+  EXPECT_THAT(e, HasSubstr("[material] poison = 3"));
+  EXPECT_THAT(e, HasSubstr("not a known key"));
+}
+
+TEST(Scene, MissingKeyIsNamed) {
+  const std::string e = error_of(replace(small_scene_text(100, 1e5, 0.4), "diameter = 2e-4\n", ""));
+  EXPECT_THAT(e, HasSubstr("bad.toml"));
+  EXPECT_THAT(e, HasSubstr("[particles] is missing the key diameter"));
+}
+
+TEST(Scene, OutOfRangeValueIsNamed) {
+  const std::string e = error_of(replace(small_scene_text(100, 1e5, 0.4), "poisson = 0.2", "poisson = 0.7"));
+  EXPECT_THAT(e, HasSubstr("bad.toml:7"));
+  EXPECT_THAT(e, HasSubstr("poisson = 0.7"));
+  EXPECT_THAT(e, HasSubstr("out of range"));
+  EXPECT_THAT(error_of(replace(small_scene_text(100, 1e5, 0.4), "count = 100", "count = -5")),
+              HasSubstr("[particles] count = -5 is out of range"));
+  EXPECT_THAT(error_of(replace(small_scene_text(100, 1e5, 0.4), "count = 100", "count = \"many\"")),
+              HasSubstr("count = \"many\" must be an integer"));
+}
+
+TEST(Scene, SyntaxErrorAndBadStageAreNamed) {
+  EXPECT_THAT(error_of("[scene\nname = 1"), HasSubstr("bad.toml:1"));
+  const std::string e = error_of(replace(small_scene_text(100, 1e5, 0.4), "kind = \"compress\"", "kind = \"squash\""));
+  EXPECT_THAT(e, HasSubstr("kind = \"squash\" is not a stage kind"));
+  EXPECT_THAT(error_of(replace(small_scene_text(100, 1e5, 0.4), "solid_fraction = 0.3", "solid_fraction = 0.6")),
+              HasSubstr("solid_fraction = 0.6 is out of range"));
+}
+
+TEST(Scene, MissingFileIsNamed) {
+  try {
+    read_scene("/nonexistent/scene.toml");
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/scene.toml"));
+  }
+}

@@ -1,0 +1,13 @@
+# libstiff: Jacobians against libdem's force routine, lattices, metamorphic and hard cases.
+add_library(stiff_test_support STATIC packings.cpp fd_harness.cpp)
+target_link_libraries(stiff_test_support PUBLIC stiff dem)
+target_compile_options(stiff_test_support PRIVATE -Wall -Wextra)
+
+granstiff_test(stiff_jacobian_test test_jacobian.cpp)
+target_link_libraries(stiff_jacobian_test PRIVATE stiff_test_support stiff dem)
+
+granstiff_test(stiff_lattice_test test_lattices.cpp)
+target_link_libraries(stiff_lattice_test PRIVATE stiff_test_support stiff dem)
+
+granstiff_test(stiff_solve_test test_static_solve.cpp)
+target_link_libraries(stiff_solve_test PRIVATE stiff_test_support stiff dem)

@@ -1,0 +1,161 @@
+// The solve end to end: backends agree; A equals the finite-difference stress response of
+// libdem's force routine along the solved increment; Newton with the exact Jacobian converges
+// quadratically; bounds hold at equilibrium.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "libstiff/network.hpp"
+#include "libstiff/static_solve.hpp"
+#include "libstiff/tensor.hpp"
+#include "libstiff/voigt.hpp"
+#include "tests/stiff/packings.hpp"
+
+namespace {
+
+using namespace stiff_test;
+using stiff::Matrix6;
+
+const double R = 1e-4;
+
+dem::State disordered(const dem::HertzMindlin& law, unsigned seed, double history = 1e-3) {
+  std::mt19937_64 rng(seed);
+  const dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 1e-3, 2e-3, law, rng);
+  return law.friction > 0 ? with_tangential_history(s, law, history * R, rng) : s;
+}
+
+stiff::StaticSolveResult run(const stiff::ContactNetwork& net, bool geometric, stiff::Backend b,
+                             stiff::ContactMode mode = stiff::ContactMode::frozen) {
+  stiff::SolveOptions o;
+  o.geometric = geometric;
+  o.backend = b;
+  o.contacts = mode;
+  return stiff::static_solve(net, o);
+}
+
+double rel(const Matrix6& a, const Matrix6& b) { return (a - b).norm() / b.norm(); }
+
+TEST(StaticSolve, BackendsAgreeSymmetric) {
+  const auto law = glass(10.0);
+  const auto net = stiff::network_from_state(disordered(law, 21), law);
+  const auto c = run(net, false, stiff::Backend::cholmod);
+  const auto u = run(net, false, stiff::Backend::umfpack);
+  const auto e = run(net, false, stiff::Backend::eigen);
+  EXPECT_EQ(c.solver.backend, "cholmod");
+  EXPECT_EQ(u.solver.backend, "umfpack");
+  EXPECT_EQ(e.solver.backend, "eigen");
+  EXPECT_LT(rel(u.A, c.A), 1e-10);
+  EXPECT_LT(rel(e.A, c.A), 1e-10);
+  EXPECT_LT(c.residual, 1e-10);
+  EXPECT_GT(c.solver.rcond, 1e-12);
+  EXPECT_GT(rel(c.A_affine, c.A), 1e-3);  // disorder: the relaxation is not affine
+  EXPECT_LT(stiff::major_symmetry_defect(c.A), 1e-10);
+}
+
+TEST(StaticSolve, BackendsAgreeNonSymmetricAndCholmodRefuses) {
+  const auto law = glass(10.0);
+  const auto net = stiff::network_from_state(disordered(law, 22), law);
+  const auto u = run(net, true, stiff::Backend::umfpack);
+  const auto e = run(net, true, stiff::Backend::eigen);
+  EXPECT_GT(u.asymmetry, 1e-8);  // the carried tangential forces make K non-symmetric
+  EXPECT_EQ(run(net, true, stiff::Backend::automatic).solver.backend, "umfpack");
+  EXPECT_LT(rel(e.A, u.A), 1e-10);
+  EXPECT_THROW(run(net, true, stiff::Backend::cholmod), std::invalid_argument);
+}
+
+// Stress response of libdem's own residual along column m's solved increment.
+Eigen::Matrix<double, 6, 1> fd_column(const dem::State& base, const dem::HertzMindlin& law,
+                                      const stiff::StaticSolveResult& r, int m, double h, bool one_sided) {
+  const bool rot = r.rotations;
+  const int per = rot ? 6 : 3;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(per * base.particles.size());
+  for (std::size_t p = 0; p < base.particles.size(); ++p) {
+    if (r.dofs.translation[p] >= 0) q.segment<3>(per * p) = r.fluctuations.col(m).segment<3>(r.dofs.translation[p]);
+    if (rot && r.dofs.rotation[p] >= 0)
+      q.segment<3>(per * p + 3) = r.fluctuations.col(m).segment<3>(r.dofs.rotation[p]);
+  }
+  auto stress_at = [&](double t) {
+    return stiff::voigt_of_symmetric_part(
+        love_weber_stress(increment(base, law, t * q, rot, t * stiff::unit_strain(m))));
+  };
+  if (one_sided) return (-3 * stress_at(0) + 4 * stress_at(h) - stress_at(2 * h)) / (2 * h);
+  return (stress_at(h) - stress_at(-h)) / (2 * h);
+}
+
+TEST(StaticSolve, TensorIsTheStressResponseOfTheForceRoutine) {
+  const auto law = glass(10.0);
+  const dem::State s = disordered(law, 23);
+  const auto net = stiff::network_from_state(s, law);
+  const auto r = run(net, true, stiff::Backend::automatic);
+  double worst = 0;
+  for (int m = 0; m < 6; ++m)
+    worst = std::max(worst, (fd_column(s, law, r, m, 1e-8, false) - r.A.col(m)).norm() / r.A.norm());
+  std::printf("  max_m |A e_m - FD|/|A| = %.2e\n", worst);
+  EXPECT_LT(worst, 1e-7);
+}
+
+TEST(StaticSolve, SlidingTensorIsTheOneSidedResponseWhenConsistent) {
+  const auto law = glass(0.3);
+  dem::State s = disordered(law, 24, 4e-3);  // large enough that some contacts reach the cap
+  const auto net = stiff::network_from_state(s, law);
+  std::size_t n_cap = 0;
+  for (auto f : net.sliding) n_cap += f;
+  ASSERT_GT(n_cap, 5u);
+  stiff::SolveOptions o;
+  o.contacts = stiff::ContactMode::sliding;
+  o.direction = stiff::Direction::loading;
+  o.consistent = true;
+  const auto r = stiff::static_solve(net, o);
+  EXPECT_EQ(r.solver.backend, "umfpack");
+  double worst = 0;
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_TRUE(r.consistency[m].converged);
+    EXPECT_EQ(r.consistency[m].n_stop_sliding + r.consistency[m].n_start_sliding, 0);
+    worst = std::max(worst, (fd_column(s, law, r, m, 1e-9, true) - r.A.col(m)).norm() / r.A.norm());
+  }
+  std::printf("  sliding, consistent: max_m |A e_m - one-sided FD|/|A| = %.2e; sliding contacts %zu of %zu\n", worst,
+              n_cap, net.n_contacts());
+  EXPECT_LT(worst, 1e-6);
+  // Without the iteration the report counts the contacts that would stop sliding.
+  o.consistent = false;
+  const auto plain = stiff::static_solve(net, o);
+  int stops = 0;
+  for (const auto& c : plain.consistency) stops += c.n_stop_sliding;
+  EXPECT_GT(stops, 0);
+  EXPECT_GT(stiff::major_symmetry_defect(plain.A), 1e-4);
+}
+
+TEST(StaticSolve, NewtonWithTheExactJacobianConvergesQuadratically) {
+  const auto law = glass(0.0);
+  std::mt19937_64 rng(31);
+  const Relaxed relaxed = relax_newton(disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-3, 5e-3, law, rng), law);
+  ASSERT_LT(relaxed.unbalanced.back(), 1e-13);
+  EXPECT_LE(relaxed.iterations, 8);
+  // Quadratic: each error roughly the square of the one before, once in the basin.
+  for (std::size_t k = 1; k + 1 < relaxed.unbalanced.size(); ++k)
+    if (relaxed.unbalanced[k] < 1e-3 && relaxed.unbalanced[k + 1] > 1e-13)
+      EXPECT_LT(relaxed.unbalanced[k + 1], 100 * relaxed.unbalanced[k] * relaxed.unbalanced[k]);
+}
+
+TEST(StaticSolve, BulkModulusBetweenReussAndVoigtAtEquilibrium) {
+  for (double mu : {0.0, 10.0}) {
+    SCOPED_TRACE(mu);
+    const auto law = glass(mu);
+    std::mt19937_64 rng(32);
+    dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-3, 5e-3, law, rng);
+    if (mu > 0) s = with_tangential_history(s, law, 1e-3 * R, rng);
+    const Relaxed relaxed = relax_newton(s, law);
+    ASSERT_LT(relaxed.unbalanced.back(), 1e-12);
+    const auto net = stiff::network_from_state(relaxed.state, law);
+    const auto r = run(net, false, stiff::Backend::automatic);
+    EXPECT_LT(r.unbalanced_force_ratio, 1e-10);
+    const double B = stiff::bulk_modulus(r.A), BV = stiff::bulk_modulus(r.A_affine);
+    const double BR = stiff::reuss_bulk_bound(net, {});
+    std::printf("  mu %.0f: Reuss %.6e <= B %.6e <= Voigt %.6e\n", mu, BR, B, BV);
+    EXPECT_LE(BR, B * (1 + 1e-12));
+    EXPECT_LE(B, BV * (1 + 1e-12));
+    EXPECT_LT(stiff::shear_modulus(r.A), stiff::shear_modulus(r.A_affine));
+  }
+}
+
+}  // namespace
