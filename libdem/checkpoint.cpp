@@ -97,7 +97,7 @@ void validate_particles(const Particles& p) {
   expect_rows("particles/inertia", p.inertia.size(), n, ref);
   expect_rows("particles/id", p.id.size(), n, ref);
   expect_rows("particles/force", p.force.size(), n, ref);
-  expect_rows("particles/torque", p.torque.size(), n, ref);
+  expect_rows_or_empty("particles/torque", p.torque.size(), n, ref);  // empty: no spins
   expect_finite("particles/position", p.position);
   expect_finite("particles/velocity", p.velocity);
   expect_finite("particles/angular_velocity", p.angular_velocity);
@@ -395,6 +395,12 @@ void write_restart(hid_t file, const State& s) {
     Id servo = h5::create_group(g, "servo");
     write_mat3(servo, "strain_rate", s.servo.strain_rate, "s-1");
   }
+  {
+    Id fire = h5::create_group(g, "fire");
+    write_scalar(fire, "alpha", s.fire.alpha, "1");
+    write_scalar(fire, "step_factor", s.fire.step_factor, "1");
+    write_scalar(fire, "downhill_steps", s.fire.downhill_steps);
+  }
   write_scalar(g, "friction", s.friction, "1");
   write_scalar(g, "time_step", s.time_step, "s");
   write_scalar(g, "time", s.time, "s");
@@ -560,6 +566,9 @@ State read_restart(hid_t f) {
   s.strain = read_mat3(f, r("strain"));
   read_restart_pairs(f, s);
   s.servo.strain_rate = read_mat3(f, r("servo/strain_rate"));
+  s.fire.alpha = read_double(f, r("fire/alpha"));
+  s.fire.step_factor = read_double(f, r("fire/step_factor"));
+  s.fire.downhill_steps = read_int64(f, r("fire/downhill_steps"));
   s.friction = read_double(f, r("friction"));
   s.time_step = read_double(f, r("time_step"));
   s.time = read_double(f, r("time"));

@@ -78,7 +78,9 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
     save_restart(state);
   };
   hooks.progress = options.progress;
-  run_scene(scene, engine, hooks);
+  if (options.stop_at_step >= 0)
+    hooks.stop = [&](const State& state) { return state.step >= options.stop_at_step; };
+  result.finished = run_scene(scene, engine, hooks);
   save_restart(engine.state());
 
   result.final = measure(engine.state());

@@ -12,11 +12,13 @@ namespace dem {
 struct SimulationOptions {
   bool resume = false;  // continue from DIR/restart.h5
   std::function<void(double fraction, const std::string& status)> progress;
+  std::int64_t stop_at_step = -1;  // >= 0: stop (with a restart checkpoint) at this global step
 };
 
 struct SimulationResult {
   Observables final;
   std::vector<std::string> checkpoints;  // paths of the labelled checkpoints written this run
+  bool finished = false;  // false: stopped at stop_at_step; resume to continue
   double seconds = 0;
   std::int64_t steps = 0;  // steps taken by this run (not counting those before a resume)
 };

@@ -103,7 +103,8 @@ bool in_equilibrium(const CompressStage& stage, const Observables& o) {
          o.unbalanced_force_ratio <= stage.unbalanced_force_ratio;
 }
 
-void run_compress(const Scene& scene, const CompressStage& stage, Engine& engine, const RunHooks& hooks) {
+// False if the run was stopped by hooks.stop before the stage finished.
+bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine, const RunHooks& hooks) {
   State& state = engine.mutable_state();
   if (state.stage_step == 0) {
     engine.set_friction(stage.friction);
@@ -152,8 +153,10 @@ void run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
     if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 &&
         state.step % scene.checkpoint_interval == 0)
       hooks.restart_checkpoint(state);
+    if (hooks.stop && hooks.stop(state)) return false;
   }
   if (hooks.history_row) hooks.history_row(measure(state));
+  return true;
 }
 
 }  // namespace
@@ -173,12 +176,12 @@ Engine make_engine(const Scene& scene, State state) {
   return Engine(scene.engine, std::move(state));
 }
 
-void run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks) {
+bool run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks) {
   State& state = engine.mutable_state();
   while (state.stage_index < static_cast<std::int64_t>(scene.stages.size())) {
     const Stage& stage = scene.stages[static_cast<std::size_t>(state.stage_index)];
     const auto* compress = std::get_if<CompressStage>(&stage);
-    if (compress) run_compress(scene, *compress, engine, hooks);
+    if (compress && !run_compress(scene, *compress, engine, hooks)) return false;
     // Counters move on before the stage's checkpoint, so resuming from it starts the next stage.
     ++state.stage_index;
     state.stage_step = 0;
@@ -186,6 +189,7 @@ void run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks) {
       hooks.stage_checkpoint(state, compress->checkpoint);
   }
   if (hooks.progress) hooks.progress(1.0, "done");
+  return true;
 }
 
 }  // namespace dem

@@ -23,6 +23,8 @@ struct RunHooks {
   std::function<void(const Observables&)> history_row;
   // Progress in [0, 1] over the whole scene, with a one-line status.
   std::function<void(double fraction, const std::string& status)> progress;
+  // Asked after every step; true stops the run there (run_scene then returns false).
+  std::function<bool(const State&)> stop;
 };
 
 struct StageFailure : std::runtime_error {
@@ -32,7 +34,7 @@ struct StageFailure : std::runtime_error {
 // Engine settings of the scene, with the state's friction.
 Engine make_engine(const Scene& scene, State state);
 
-// Runs from the state's stage_index / stage_step to the end of the scene.
-void run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks);
+// Runs from the state's stage_index / stage_step to the end of the scene; false if stopped early.
+bool run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks);
 
 }  // namespace dem

@@ -73,6 +73,9 @@ void expect_same_state(const dem::State& a, const dem::State& b) {
   expect_bitwise(a.servo.strain_rate, b.servo.strain_rate, "strain_rate");
   expect_bitwise(a.friction, b.friction, "friction");
   expect_bitwise(a.time_step, b.time_step, "time_step");
+  expect_bitwise(a.fire.alpha, b.fire.alpha, "fire.alpha");
+  expect_bitwise(a.fire.step_factor, b.fire.step_factor, "fire.step_factor");
+  EXPECT_EQ(a.fire.downhill_steps, b.fire.downhill_steps);
   expect_bitwise(a.time, b.time, "time");
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.stage_index, b.stage_index);

@@ -4,6 +4,7 @@ granstiff_test(dem_tests
   stress_test.cpp
   engine_test.cpp
   scene_test.cpp
+  restart_test.cpp
 )
 target_link_libraries(dem_tests PRIVATE dem)
 target_include_directories(dem_tests PRIVATE ${PROJECT_SOURCE_DIR})

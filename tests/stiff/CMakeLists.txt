@@ -11,3 +11,6 @@ target_link_libraries(stiff_lattice_test PRIVATE stiff_test_support stiff dem)
 
 granstiff_test(stiff_solve_test test_static_solve.cpp)
 target_link_libraries(stiff_solve_test PRIVATE stiff_test_support stiff dem)
+
+granstiff_test(stiff_metamorphic_test test_metamorphic.cpp)
+target_link_libraries(stiff_metamorphic_test PRIVATE stiff_test_support stiff dem)

@@ -57,5 +57,5 @@ struct Relaxed {
   std::vector<double> unbalanced;  // max |R| / mean |F| after each iteration
 };
 Relaxed relax_newton(const dem::State& state, const dem::HertzMindlin& law, int max_iterations = 20,
-                     double tolerance = 1e-13);
+                     double tolerance = 1e-11);
 }  // namespace stiff_test

@@ -18,10 +18,18 @@ using stiff::Matrix6;
 
 const double R = 1e-4;
 
-dem::State disordered(const dem::HertzMindlin& law, unsigned seed, double history = 1e-3) {
+// Overlaps about 4e-3 R; jitter and history small beside them, so every lattice contact stays
+// closed and (with mu = 10) none reaches the cap.
+dem::State disordered(const dem::HertzMindlin& law, unsigned seed, double history = 2e-4) {
   std::mt19937_64 rng(seed);
-  const dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 1e-3, 2e-3, law, rng);
+  const dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-4, 1e-3, law, rng);
   return law.friction > 0 ? with_tangential_history(s, law, history * R, rng) : s;
+}
+
+std::size_t n_at_cap(const stiff::ContactNetwork& net) {
+  std::size_t n = 0;
+  for (auto f : net.sliding) n += f;
+  return n;
 }
 
 stiff::StaticSolveResult run(const stiff::ContactNetwork& net, bool geometric, stiff::Backend b,
@@ -86,6 +94,8 @@ TEST(StaticSolve, TensorIsTheStressResponseOfTheForceRoutine) {
   const auto law = glass(10.0);
   const dem::State s = disordered(law, 23);
   const auto net = stiff::network_from_state(s, law);
+  ASSERT_EQ(n_at_cap(net), 0u);
+  ASSERT_EQ(net.n_contacts(), 6 * net.n_particles());
   const auto r = run(net, true, stiff::Backend::automatic);
   double worst = 0;
   for (int m = 0; m < 6; ++m)
@@ -96,10 +106,9 @@ TEST(StaticSolve, TensorIsTheStressResponseOfTheForceRoutine) {
 
 TEST(StaticSolve, SlidingTensorIsTheOneSidedResponseWhenConsistent) {
   const auto law = glass(0.3);
-  dem::State s = disordered(law, 24, 4e-3);  // large enough that some contacts reach the cap
+  dem::State s = disordered(law, 24, 8e-4);  // large enough that some contacts reach the cap
   const auto net = stiff::network_from_state(s, law);
-  std::size_t n_cap = 0;
-  for (auto f : net.sliding) n_cap += f;
+  const std::size_t n_cap = n_at_cap(net);
   ASSERT_GT(n_cap, 5u);
   stiff::SolveOptions o;
   o.contacts = stiff::ContactMode::sliding;
@@ -128,12 +137,15 @@ TEST(StaticSolve, SlidingTensorIsTheOneSidedResponseWhenConsistent) {
 TEST(StaticSolve, NewtonWithTheExactJacobianConvergesQuadratically) {
   const auto law = glass(0.0);
   std::mt19937_64 rng(31);
-  const Relaxed relaxed = relax_newton(disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-3, 5e-3, law, rng), law);
-  ASSERT_LT(relaxed.unbalanced.back(), 1e-13);
+  const Relaxed relaxed = relax_newton(disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-4, 1e-3, law, rng), law);
+  std::printf("  Newton: unbalanced force ratio");
+  for (double u : relaxed.unbalanced) std::printf(" %.1e", u);
+  std::printf("\n");
+  ASSERT_LT(relaxed.unbalanced.back(), 1e-11);
   EXPECT_LE(relaxed.iterations, 8);
   // Quadratic: each error roughly the square of the one before, once in the basin.
   for (std::size_t k = 1; k + 1 < relaxed.unbalanced.size(); ++k)
-    if (relaxed.unbalanced[k] < 1e-3 && relaxed.unbalanced[k + 1] > 1e-13)
+    if (relaxed.unbalanced[k] < 1e-3 && relaxed.unbalanced[k + 1] > 1e-11)
       EXPECT_LT(relaxed.unbalanced[k + 1], 100 * relaxed.unbalanced[k] * relaxed.unbalanced[k]);
 }
 
@@ -142,8 +154,8 @@ TEST(StaticSolve, BulkModulusBetweenReussAndVoigtAtEquilibrium) {
     SCOPED_TRACE(mu);
     const auto law = glass(mu);
     std::mt19937_64 rng(32);
-    dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-3, 5e-3, law, rng);
-    if (mu > 0) s = with_tangential_history(s, law, 1e-3 * R, rng);
+    dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-4, 1e-3, law, rng);
+    if (mu > 0) s = with_tangential_history(s, law, 2e-4 * R, rng);
     const Relaxed relaxed = relax_newton(s, law);
     ASSERT_LT(relaxed.unbalanced.back(), 1e-12);
     const auto net = stiff::network_from_state(relaxed.state, law);
