@@ -43,13 +43,6 @@ ContactHistory transfer_history(const PairList& old_pairs, const ContactHistory&
 
 }  // namespace
 
-Mat3 contact_stress(const State& state) {
-  const PairForces& pf = state.pair_forces;
-  Mat3 s = Mat3::Zero();
-  for (std::size_t k = 0; k < pf.overlap.size(); ++k)
-    if (pf.overlap[k] > 0.0) s += pf.distance[k] * pf.force[k] * pf.normal[k].transpose();
-  return -0.5 * (s + s.transpose()) / state.cell.volume();
-}
 
 Engine::Engine(EngineSettings settings, State state)
     : settings_(settings), state_(std::move(state)) {
@@ -58,6 +51,7 @@ Engine::Engine(EngineSettings settings, State state)
   min_mass_ = p.size() ? *std::min_element(p.mass.begin(), p.mass.end()) : 1.0;
   min_radius_ = p.size() ? *std::min_element(p.radius.begin(), p.radius.end()) : 1.0;
   if (state_.pairs.position_at_build.size() != p.size()) rebuild_pairs();
+  stress_ = contact_stress(state_);
 }
 
 void Engine::rebuild_pairs() {
@@ -83,6 +77,7 @@ void Engine::set_friction(double mu) {
 
 void Engine::initialise_forces() {
   const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_);
+  stress_ = s.stress;
   update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
 }
 
@@ -108,17 +103,19 @@ void Engine::kick(double half_dt) {
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::int64_t a = 0; a < n; ++a) {
     Vec3 f = p.force[a];
-    for (int c = 0; c < 3; ++c) {
-      const double v = p.velocity[a][c];
-      if (v != 0.0) f[c] -= alpha * std::abs(f[c]) * (v > 0 ? 1.0 : -1.0);
-    }
+    if (alpha > 0)
+      for (int c = 0; c < 3; ++c) {
+        const double v = p.velocity[a][c];
+        if (v != 0.0) f[c] -= alpha * std::abs(f[c]) * (v > 0 ? 1.0 : -1.0);
+      }
     p.velocity[a] += (half_dt / p.mass[a]) * f;
     if (spins) {
       Vec3 t = p.torque[a];
-      for (int c = 0; c < 3; ++c) {
-        const double w = p.angular_velocity[a][c];
-        if (w != 0.0) t[c] -= alpha * std::abs(t[c]) * (w > 0 ? 1.0 : -1.0);
-      }
+      if (alpha > 0)
+        for (int c = 0; c < 3; ++c) {
+          const double w = p.angular_velocity[a][c];
+          if (w != 0.0) t[c] -= alpha * std::abs(t[c]) * (w > 0 ? 1.0 : -1.0);
+        }
       p.angular_velocity[a] += (half_dt / p.inertia[a]) * t;
     }
   }
@@ -167,7 +164,7 @@ void Engine::fire_mix() {
 
 void Engine::step(const ServoTargets& servo) {
   const double dt = state_.time_step;
-  const Mat3 D = servo_strain_rate(servo, contact_stress(state_));
+  const Mat3 D = servo_strain_rate(servo, stress_);
   state_.servo.strain_rate = D;
 
   kick(0.5 * dt);
@@ -182,6 +179,7 @@ void Engine::step(const ServoTargets& servo) {
 
   if (needs_rebuild(state_.pairs, p, state_.cell)) rebuild_pairs();
   const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_);
+  stress_ = s.stress;
   kick(0.5 * dt);
   if (settings_.relaxation == Relaxation::fire) fire_mix();
 

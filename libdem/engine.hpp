@@ -46,6 +46,8 @@ class Engine {
   State& mutable_state() { return state_; }
   const EngineSettings& settings() const { return settings_; }
   const HertzMindlin& law() const { return law_; }
+  // Love–Weber contact stress of the last force evaluation (what the servo sees).
+  const Mat3& stress() const { return stress_; }
   std::int64_t rebuilds() const { return rebuilds_; }
 
  private:
@@ -58,10 +60,8 @@ class Engine {
   State state_;
   HertzMindlin law_;
   double min_mass_ = 0, min_radius_ = 0;
+  Mat3 stress_ = Mat3::Zero();
   std::int64_t rebuilds_ = 0;
 };
-
-// Love–Weber stress from the last force evaluation (fast path of measure(), for the servo).
-Mat3 contact_stress(const State& state);
 
 }  // namespace dem

@@ -9,6 +9,8 @@ namespace dem {
 
 namespace {
 
+constexpr std::int64_t gather_chunk = 1024;
+
 void resize_pair_forces(PairForces& pf, std::size_t n) {
   pf.force.resize(n);
   pf.normal.resize(n);
@@ -80,35 +82,53 @@ ForceSummary evaluate_pairs(const HertzMindlin& law, const Mat3& cell_increment,
     }
     out.force[k] = F;
   }
-  return {kn_max, kt_max};
+  return {kn_max, kt_max, Mat3::Zero()};
 }
 
-// Fixed-order gather: each particle sums its own pairs in adjacency order.
+// Fixed-order gather: each particle sums its own pairs in adjacency order. The Love–Weber stress
+// is summed on the way (each pair once, by its `first` particle) in fixed chunks of particles, so
+// it too is bitwise independent of the thread count.
 template <bool Friction>
-void gather(State& state) {
+Mat3 gather(State& state) {
   Particles& p = state.particles;
   const PairList& pairs = state.pairs;
   const PairForces& pf = state.pair_forces;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
+  constexpr std::int64_t chunk = gather_chunk;
+  const std::int64_t n_chunks = (n + chunk - 1) / chunk;
+  std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::int64_t a = 0; a < n; ++a) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
-      const std::int32_t k = pairs.adjacency[e] >> 1;
-      const bool is_second = pairs.adjacency[e] & 1;
-      if (pf.overlap[k] <= 0.0) continue;
-      const Vec3& F = pf.force[k];
-      f += is_second ? F : Vec3(-F);
-      if constexpr (Friction) {
-        // Torque about the centre: contact point at +arm n from `first`, -arm n from `second`;
-        // both give -arm n x F.
-        const double arm = p.radius[a] - 0.5 * pf.overlap[k];
-        t -= arm * pf.normal[k].cross(F);
+  for (std::int64_t c = 0; c < n_chunks; ++c) {
+    Mat3 virial = Mat3::Zero();
+    const std::int64_t end = std::min(n, (c + 1) * chunk);
+    for (std::int64_t a = c * chunk; a < end; ++a) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
+        const std::int32_t k = pairs.adjacency[e] >> 1;
+        const bool is_second = pairs.adjacency[e] & 1;
+        if (pf.overlap[k] <= 0.0) continue;
+        const Vec3& F = pf.force[k];
+        if (is_second) {
+          f += F;
+        } else {
+          f -= F;
+          virial.noalias() += (pf.distance[k] * F) * pf.normal[k].transpose();
+        }
+        if constexpr (Friction) {
+          // Torque about the centre: contact point at +arm n from `first`, -arm n from
+          // `second`; both give -arm n x F.
+          const double arm = p.radius[a] - 0.5 * pf.overlap[k];
+          t -= arm * pf.normal[k].cross(F);
+        }
       }
+      p.force[a] = f;
+      if constexpr (Friction) p.torque[a] = t;
     }
-    p.force[a] = f;
-    if constexpr (Friction) p.torque[a] = t;
+    partial[static_cast<std::size_t>(c)] = virial;
   }
+  Mat3 virial = Mat3::Zero();
+  for (const Mat3& v : partial) virial += v;
+  return -0.5 * (virial + virial.transpose()) / state.cell.volume();
 }
 
 }  // namespace
@@ -128,13 +148,34 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
       state.history.normal.assign(n_pairs, Vec3::Zero());
       state.history.sliding.assign(n_pairs, 0);
     }
-    const ForceSummary s = evaluate_pairs<true>(law, cell_increment, dt, state);
-    gather<true>(state);
+    ForceSummary s = evaluate_pairs<true>(law, cell_increment, dt, state);
+    s.stress = gather<true>(state);
     return s;
   }
-  const ForceSummary s = evaluate_pairs<false>(law, cell_increment, dt, state);
-  gather<false>(state);
+  ForceSummary s = evaluate_pairs<false>(law, cell_increment, dt, state);
+  s.stress = gather<false>(state);
   return s;
+}
+
+Mat3 contact_stress(const State& state) {
+  // The same pairs in the same order as gather(), so a restarted engine sees bitwise the stress
+  // the uninterrupted one saw.
+  const PairList& pairs = state.pairs;
+  const PairForces& pf = state.pair_forces;
+  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
+  Mat3 virial = Mat3::Zero();
+  if (pf.overlap.size() != pairs.size()) return virial;  // not evaluated yet
+  for (std::int64_t c = 0; c * gather_chunk < n; ++c) {
+    Mat3 part = Mat3::Zero();
+    for (std::int64_t a = c * gather_chunk; a < std::min(n, (c + 1) * gather_chunk); ++a)
+      for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
+        const std::int32_t k = pairs.adjacency[e] >> 1;
+        if ((pairs.adjacency[e] & 1) || pf.overlap[k] <= 0.0) continue;
+        part.noalias() += (pf.distance[k] * pf.force[k]) * pf.normal[k].transpose();
+      }
+    virial += part;
+  }
+  return -0.5 * (virial + virial.transpose()) / state.cell.volume();
 }
 
 State apply_increment(const State& state, const HertzMindlin& law, const std::vector<Vec3>& u,

@@ -14,6 +14,7 @@ namespace dem {
 struct ForceSummary {
   double max_normal_stiffness = 0;      // largest K_N, N/m (sets the time step)
   double max_tangential_stiffness = 0;  // largest K_T, N/m
+  Mat3 stress = Mat3::Zero();           // Love–Weber contact stress, Pa, tension positive
 };
 
 // Positions and cell in `state` are those at the END of the increment; the motion over the
@@ -23,6 +24,9 @@ struct ForceSummary {
 // is computed and no torque is written.
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state);
+
+// Love–Weber stress of the last evaluation, summed exactly as evaluate_forces sums it.
+Mat3 contact_stress(const State& state);
 
 // A quasi-static increment from `state`: particle translations u (Cartesian, m), rotations theta
 // (rad; ignored without friction), and a homogeneous displacement gradient E applied to the cell

@@ -141,7 +141,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
         throw StageFailure(msg.str());
       }
     }
-    const double p = -contact_stress(state).trace() / 3.0;
+    const double p = -engine.stress().trace() / 3.0;
     const double gas_rate = stage.gas_strain_per_step / state.time_step;
     // Fast while the packing is a gas; then the inertial number at the target pressure.
     servo.max_strain_rate = p < 0.01 * stage.pressure

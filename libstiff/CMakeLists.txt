@@ -18,7 +18,9 @@ add_library(stiff
   tensor.cpp
   transverse_isotropy.cpp
   static_solve.cpp
+  report.cpp
 )
-target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
-target_link_libraries(stiff PUBLIC dem Eigen3::Eigen PRIVATE ${SUITESPARSE_LIBRARIES})
+target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
+                            PRIVATE ${SUITESPARSE_LIBRARIES} ${HDF5_C_LIBRARIES})
 target_compile_options(stiff PRIVATE -Wall -Wextra)

@@ -7,6 +7,7 @@
 
 #include "libstiff/assembly.hpp"
 #include "libstiff/rattlers.hpp"
+#include "libstiff/tensor.hpp"
 #include "libstiff/voigt.hpp"
 
 namespace stiff {
@@ -237,10 +238,12 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
     if (R.unbalanced_force_ratio > 1e-3)
       R.warnings.push_back("the network is not in equilibrium (unbalanced force ratio " + sci(R.unbalanced_force_ratio) +
                            "): the tangent is that of a non-equilibrium state");
-    if (R.max_normal_stiffness > 1e8 * R.min_normal_stiffness)
+    if (R.max_normal_stiffness > 1e5 * R.min_normal_stiffness)
       R.warnings.push_back("normal stiffnesses span " + sci(R.max_normal_stiffness / R.min_normal_stiffness) +
                            " (contacts with vanishing overlap): expect an ill-conditioned K");
   }
+
+  R.bulk_reuss = reuss_bulk_bound(net, rattlers.active_contact);
 
   // Contacts at the Coulomb cap, and the slip state each is assumed to be in.
   std::vector<std::uint8_t> candidate(net.n_contacts(), 0);

@@ -63,6 +63,7 @@ struct StaticSolveResult {
   double asymmetry = 0;       // max |K - K^T| / max |K|
   double unbalanced_force_ratio = 0;  // mean |net force| / mean |contact force| over active particles
   double min_normal_stiffness = 0, max_normal_stiffness = 0;
+  double bulk_reuss = 0;      // Reuss bound of the bulk modulus from the active contacts
   SolverReport solver;
   DofMap dofs;                     // numbering of the unknowns
   Eigen::MatrixXd fluctuations;    // dof x 6: the solved (u, theta) of each strain column, q = -K^-1 L

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "libdem/engine.hpp"
+#include "libdem/forces.hpp"
 #include "libdem/observables.hpp"
 #include "tests/dem/small_states.hpp"
 

@@ -14,3 +14,12 @@ target_link_libraries(stiff_solve_test PRIVATE stiff_test_support stiff dem)
 
 granstiff_test(stiff_metamorphic_test test_metamorphic.cpp)
 target_link_libraries(stiff_metamorphic_test PRIVATE stiff_test_support stiff dem)
+
+granstiff_test(stiff_hard_cases_test test_hard_cases.cpp)
+target_link_libraries(stiff_hard_cases_test PRIVATE stiff_test_support stiff dem)
+
+granstiff_test(stiff_tensor_test test_tensor.cpp)
+target_link_libraries(stiff_tensor_test PRIVATE stiff)
+
+granstiff_test(stiff_checkpoint_test test_checkpoint_network.cpp)
+target_link_libraries(stiff_checkpoint_test PRIVATE stiff_test_support stiff dem)

@@ -1,0 +1,122 @@
+// granstiff solve CHECKPOINT --contacts frozen|sliding --direction loading|unloading
+//                 [--geometric on|off] [--consistent] [--solver auto|cholmod|umfpack|eigen] [--json] [--out FILE.h5]
+// The static solve of a checkpoint's contact network (libstiff, docs/stiffness.md).
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "apps/commands.hpp"
+#include "libstiff/network.hpp"
+#include "libstiff/report.hpp"
+#include "libstiff/static_solve.hpp"
+#include "libstiff/tensor.hpp"
+
+namespace granstiff {
+
+namespace {
+
+struct SolveArgs {
+  std::string checkpoint, contacts = "frozen", direction = "loading", geometric = "on", solver = "auto", out;
+  bool consistent = false, json = false;
+};
+
+void print_summary(const stiff::StaticSolveResult& r, const nlohmann::json& j, const std::string& path) {
+  std::printf("%s: static solve, contacts %s, %s, prestress terms %s\n", path.c_str(),
+              stiff::to_string(r.options.contacts).c_str(), stiff::to_string(r.options.direction).c_str(),
+              r.options.geometric ? "on" : "off");
+  std::printf("  particles %zu, contacts %zu (%zu carry force), rattlers %zu (%d passes), unknowns %zu%s\n",
+              r.n_particles, r.n_contacts, r.n_active_contacts, r.n_rattlers, r.rattler_passes, r.n_unknowns,
+              r.rotations ? " (translations and rotations)" : " (translations only)");
+  std::printf("  p = %.4g kPa, sliding contacts %zu, unbalanced force ratio %.2e\n", r.pressure / 1e3, r.n_sliding,
+              r.unbalanced_force_ratio);
+  std::printf("  A (Mandel: 11 22 33 23 13 12, sqrt2 on shear rows/columns), GPa:\n");
+  const stiff::Matrix6 m = stiff::to_mandel(r.A);
+  for (int i = 0; i < 6; ++i) {
+    std::printf("   ");
+    for (int k = 0; k < 6; ++k) std::printf(" %10.5f", m(i, k) / 1e9);
+    std::printf("\n");
+  }
+  const auto& ti = j["ti_constants"];
+  std::printf("  closest transversely isotropic (axis 3, %d constants), GPa: A1111 %.5f A3333 %.5f A1122 %.5f "
+              "A1133 %.5f A3311 %.5f A2323 %.5f A1212 %.5f\n",
+              j["ti_n_constants"].get<int>(), ti["A1111"].get<double>() / 1e9, ti["A3333"].get<double>() / 1e9,
+              ti["A1122"].get<double>() / 1e9, ti["A1133"].get<double>() / 1e9, ti["A3311"].get<double>() / 1e9,
+              ti["A2323"].get<double>() / 1e9, ti["A1212"].get<double>() / 1e9);
+  std::printf("  distance from it %.3e; major symmetry defect %.3e (affine %.3e)\n", j["ti_distance"].get<double>(),
+              j["major_symmetry_defect"].get<double>(), j["major_symmetry_defect_affine"].get<double>());
+  const auto& iso = j["isotropic"];
+  std::printf("  bulk %.4f GPa (Reuss bound %.4f, affine %.4f), shear %.4f GPa (affine %.4f)\n",
+              iso["bulk_modulus"].get<double>() / 1e9, iso["bulk_modulus_reuss_bound"].get<double>() / 1e9,
+              iso["bulk_modulus_affine"].get<double>() / 1e9, iso["shear_modulus"].get<double>() / 1e9,
+              iso["shear_modulus_affine"].get<double>() / 1e9);
+  std::printf("  solver %s, %s, ordering %s, rcond %.2e, residual %.2e, backward error %.2e\n",
+              r.solver.backend.c_str(), r.solver.method.c_str(), r.solver.ordering.c_str(), r.solver.rcond, r.residual,
+              r.solver.residual);
+  std::printf("  floppy spin modes %zu (tethered)%s%s\n", r.floppy_modes.size(),
+              r.singular ? "; K singular beyond them: tethered globally" : "",
+              r.defined ? "" : "; THE LOAD EXCITES FLOPPY MODES: A IS NOT DETERMINED");
+  if (r.options.contacts == stiff::ContactMode::sliding) {
+    std::printf("  consistency per strain column (11 22 33 23 13 12): stop sliding / start sliding / opening at %.0e"
+                " / solves\n   ",
+                r.options.probe_strain);
+    for (const auto& c : r.consistency)
+      std::printf(" %d/%d/%d/%d%s", c.n_stop_sliding, c.n_start_sliding, c.n_opening, c.iterations,
+                  c.converged ? "" : "(not converged)");
+    std::printf("\n");
+  }
+  const auto& t = j["timings"];
+  std::printf("  time (s): read %.3f, rattlers %.3f, assembly %.3f, ordering %.3f, factorisation %.3f, solves %.3f, "
+              "tensor %.3f, total %.3f\n",
+              t["read"].get<double>(), t["rattlers"].get<double>(), t["assembly"].get<double>(),
+              t["ordering"].get<double>(), t["factorisation"].get<double>(), t["solves"].get<double>(),
+              t["tensor"].get<double>(), t["total"].get<double>());
+  for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
+}
+
+}  // namespace
+
+void register_solve(CLI::App& app) {
+  auto* cmd = app.add_subcommand("solve", "Static solve of a checkpoint's contact network: A_ijkl, major symmetry, "
+                                          "transversely isotropic constants, with diagnostics.");
+  auto a = std::make_shared<SolveArgs>();
+  cmd->add_option("checkpoint", a->checkpoint, "Checkpoint file (.h5)")->required();
+  cmd->add_option("--contacts", a->contacts, "frozen: every contact sticks; sliding: contacts at the Coulomb "
+                                             "limit keep sliding in loading")
+      ->check(CLI::IsMember({"frozen", "sliding"}));
+  cmd->add_option("--direction", a->direction, "loading or unloading (sliding contacts stick in unloading)")
+      ->check(CLI::IsMember({"loading", "unloading"}));
+  cmd->add_option("--geometric", a->geometric, "prestress (geometric) terms: on or off")
+      ->check(CLI::IsMember({"on", "off"}));
+  cmd->add_flag("--consistent", a->consistent, "iterate each strain column's slip states until they agree "
+                                               "with the solved increment");
+  cmd->add_option("--solver", a->solver, "auto (CHOLMOD if K is symmetric, else UMFPACK), cholmod, umfpack, eigen")
+      ->check(CLI::IsMember({"auto", "cholmod", "umfpack", "eigen"}));
+  cmd->add_flag("--json", a->json, "Print one JSON object (documented in docs/stiffness.md)");
+  cmd->add_option("--out", a->out, "Also store the tensors and the report in this HDF5 file");
+  cmd->callback([a] {
+    stiff::SolveOptions o;
+    o.contacts = stiff::parse_contact_mode(a->contacts);
+    o.direction = stiff::parse_direction(a->direction);
+    o.geometric = a->geometric == "on";
+    o.consistent = a->consistent;
+    o.backend = stiff::parse_backend(a->solver);
+    const auto t0 = std::chrono::steady_clock::now();
+    const stiff::ContactNetwork net = stiff::read_network(a->checkpoint);
+    const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (net.n_contacts() == 0) throw std::runtime_error(a->checkpoint + ": /contacts holds no touching contact");
+    stiff::StaticSolveResult r;
+    try {
+      r = stiff::static_solve(net, o);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(a->checkpoint + ": " + e.what());
+    }
+    const nlohmann::json j = stiff::report_json(r, a->checkpoint, read_seconds);
+    if (!a->out.empty()) stiff::write_report_h5(a->out, r, j);
+    if (a->json) std::cout << j.dump(2) << "\n";
+    else print_summary(r, j, a->checkpoint);
+  });
+}
+
+}  // namespace granstiff

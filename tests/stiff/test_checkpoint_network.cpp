@@ -1,0 +1,55 @@
+// The network read back from a libdem checkpoint is the network of the state that was written,
+// and solving either gives the same A.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <unistd.h>
+
+#include "libdem/checkpoint.hpp"
+#include "libstiff/network.hpp"
+#include "libstiff/static_solve.hpp"
+#include "tests/stiff/packings.hpp"
+
+namespace {
+
+using namespace stiff_test;
+
+TEST(CheckpointNetwork, ReadBackEqualsTheStateAndSolvesTheSame) {
+  const double R = 1e-4;
+  const auto law = glass(0.4);
+  std::mt19937_64 rng(61);
+  dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-4, 1e-3, law, rng);
+  s = with_tangential_history(s, law, 6e-4 * R, rng);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("stiff_checkpoint_" + std::to_string(::getpid()) + ".h5")).string();
+  dem::CheckpointMeta meta;
+  meta.label = "stiff-test";
+  meta.material = dem::Material{};
+  dem::write_checkpoint(path, s, dem::Observables{}, meta);
+  const stiff::ContactNetwork a = stiff::network_from_state(s, law);
+  const stiff::ContactNetwork b = stiff::read_network(path);
+  std::filesystem::remove(path);
+  ASSERT_EQ(a.n_contacts(), b.n_contacts());
+  EXPECT_EQ(b.friction, 0.4);
+  for (std::size_t c = 0; c < a.n_contacts(); ++c) {
+    EXPECT_EQ(a.first[c], b.first[c]);
+    EXPECT_EQ(a.sliding[c], b.sliding[c]);
+    EXPECT_EQ((a.branch[c] - b.branch[c]).norm(), 0.0);
+    EXPECT_EQ((a.tangential_force[c] - b.tangential_force[c]).norm(), 0.0);
+  }
+  stiff::SolveOptions o;
+  o.contacts = stiff::ContactMode::sliding;
+  EXPECT_EQ((stiff::static_solve(a, o).A - stiff::static_solve(b, o).A).norm(), 0.0);
+}
+
+TEST(CheckpointNetwork, MissingFileIsAnErrorNamingIt) {
+  try {
+    stiff::read_network("/nonexistent/stiff.h5");
+    FAIL() << "no exception";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/stiff.h5"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
