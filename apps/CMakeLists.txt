@@ -2,10 +2,10 @@ add_executable(granstiff
   granstiff.cpp
   cmd_simulate.cpp
   cmd_inspect.cpp
-  #cmd_solve.cpp TEMP
+  cmd_solve.cpp
   progress.cpp
 )
-target_link_libraries(granstiff PRIVATE dem CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(granstiff PRIVATE stiff dem CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(granstiff PRIVATE -Wall -Wextra)
 target_include_directories(granstiff PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(granstiff PRIVATE GRANSTIFF_VERSION_STRING="${PROJECT_VERSION}+${GRANSTIFF_GIT_HASH}")

@@ -12,7 +12,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(GRANSTIFF_VERSION_STRING));
   granstiff::register_simulate(app);
   granstiff::register_inspect(app);
-  //granstiff::register_solve(app); TEMP
+  granstiff::register_solve(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

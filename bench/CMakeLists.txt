@@ -4,3 +4,5 @@ target_link_libraries(bench_dem_throughput PRIVATE dem CLI11::CLI11)
 target_compile_options(bench_dem_throughput PRIVATE -Wall -Wextra)
 # The quick scene (packing built when no checkpoint is given) and the LAMMPS inputs in bench/lammps/.
 target_compile_definitions(bench_dem_throughput PRIVATE GRANSTIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(bench_stiff_phases stiff_phases.cpp)
+target_link_libraries(bench_stiff_phases PRIVATE stiff dem)

@@ -621,8 +621,15 @@ int main(int argc, char** argv) {
       if (c && d) l << ", LAMMPS granular " << fmt(c->median() / d->median(), 2) << "x";
       if (a && b) rep.ratio_lines.push_back(l.str());
     }
-    rep.header_lines.push_back("machine: " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
-                               " hardware threads; load average before " + load0 + ", after " + load_average());
+    {
+      auto env = [](const char* name) {
+        const char* v = std::getenv(name);
+        return std::string(name) + "=" + (v ? v : "(unset)");
+      };
+      rep.header_lines.push_back("machine: " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
+                                 " hardware threads; load average before " + load0 + ", after " + load_average() +
+                                 "; " + env("OMP_WAIT_POLICY") + ", " + env("OMP_PROC_BIND"));
+    }
 
     print_text(rep, std::cout);
     if (!opt.markdown.empty()) {

@@ -394,6 +394,7 @@ void write_restart(hid_t file, const State& s) {
   {
     Id servo = h5::create_group(g, "servo");
     write_mat3(servo, "strain_rate", s.servo.strain_rate, "s-1");
+    write_scalar(servo, "mode", s.servo.mode);
   }
   {
     Id fire = h5::create_group(g, "fire");
@@ -566,6 +567,7 @@ State read_restart(hid_t f) {
   s.strain = read_mat3(f, r("strain"));
   read_restart_pairs(f, s);
   s.servo.strain_rate = read_mat3(f, r("servo/strain_rate"));
+  s.servo.mode = read_int64(f, r("servo/mode"));
   s.fire.alpha = read_double(f, r("fire/alpha"));
   s.fire.step_factor = read_double(f, r("fire/step_factor"));
   s.fire.downhill_steps = read_int64(f, r("fire/downhill_steps"));

@@ -10,6 +10,8 @@ namespace dem {
 namespace {
 
 constexpr std::int64_t equilibrium_check_interval = 100;
+constexpr double coarse_pressure_tolerance = 0.02;
+enum CellDrive : std::int64_t { servo_on_stress = 0, hold_cell = 1, ramp_strain = 2 };
 
 double uniform01(std::mt19937_64& rng) {  // portable: the same doubles on every platform
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -98,8 +100,51 @@ double stage_progress(const CompressStage& stage, const Observables& o) {
   return 0.5 * reach + 0.5 * settle * reach;
 }
 
+// The affine (Voigt) stiffness between diagonal strains and diagonal stresses of the contact
+// network, C_ab = (1/V) sum K_N r^2 n_a^2 n_b^2. It bounds the relaxed one from above, so a
+// correction based on it undershoots and never overshoots.
+Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law) {
+  const PairForces& pf = state.pair_forces;
+  Mat3 C = Mat3::Zero();
+  for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
+    if (pf.overlap[k] <= 0) continue;
+    const double Ri = state.particles.radius[state.pairs.first[k]], Rj = state.particles.radius[state.pairs.second[k]];
+    const double kr2 = law.normal_stiffness(pf.overlap[k], HertzMindlin::effective_radius(Ri, Rj)) *
+                       pf.distance[k] * pf.distance[k];
+    const Vec3 n2 = pf.normal[k].cwiseProduct(pf.normal[k]);
+    C += kr2 * n2 * n2.transpose();
+  }
+  return C / state.cell.volume();
+}
+
+// Largest relative error of the three diagonal stresses against -pressure.
+double axis_stress_error(const CompressStage& stage, const Observables& o) {
+  double worst = 0;
+  for (int a = 0; a < 3; ++a) worst = std::max(worst, std::abs(-o.stress(a, a) / stage.pressure - 1.0));
+  return worst;
+}
+
+// How the cell moves until the next check. Far from the target stress the servo drives it;
+// close to it the cell is held still while the packing relaxes (a moving cell keeps stirring it,
+// and FIRE converges far faster at fixed volume); once relaxed, a ramp over one check interval
+// applies the affine estimate of the diagonal strains still needed.
+void choose_cell_drive(const CompressStage& stage, const Observables& o, const HertzMindlin& law, State& state) {
+  if (o.n_contacts == 0 || axis_stress_error(stage, o) > coarse_pressure_tolerance) {
+    state.servo.mode = servo_on_stress;
+  } else if (o.unbalanced_force_ratio > stage.unbalanced_force_ratio) {
+    state.servo.mode = hold_cell;
+  } else {
+    // d sigma_a = C_ab d eps_b, tension positive: the strains that take sigma_aa to -pressure.
+    const Vec3 stress_error = Vec3::Constant(-stage.pressure) - o.stress.diagonal();
+    const Vec3 strain = affine_diagonal_stiffness(state, law).ldlt().solve(stress_error);
+    const double duration = equilibrium_check_interval * state.time_step;
+    state.servo.mode = ramp_strain;
+    state.servo.strain_rate = (strain / duration).asDiagonal();
+  }
+}
+
 bool in_equilibrium(const CompressStage& stage, const Observables& o) {
-  return o.n_contacts > 0 && std::abs(o.pressure / stage.pressure - 1.0) <= stage.pressure_tolerance &&
+  return o.n_contacts > 0 && axis_stress_error(stage, o) <= stage.pressure_tolerance &&
          o.unbalanced_force_ratio <= stage.unbalanced_force_ratio;
 }
 
@@ -109,6 +154,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
   if (state.stage_step == 0) {
     engine.set_friction(stage.friction);
     engine.initialise_forces();
+    state.servo.mode = servo_on_stress;
   }
   const double n_stages = static_cast<double>(scene.stages.size());
   ServoTargets servo;
@@ -140,15 +186,25 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
             << stage.unbalanced_force_ratio << ")";
         throw StageFailure(msg.str());
       }
+      choose_cell_drive(stage, o, engine.law(), state);
     }
-    const double p = -engine.stress().trace() / 3.0;
-    const double gas_rate = stage.gas_strain_per_step / state.time_step;
-    // Fast while the packing is a gas; then the inertial number at the target pressure.
-    servo.max_strain_rate = p < 0.01 * stage.pressure
-        ? gas_rate
-        : std::min(gas_rate, inertial_strain_rate(stage.max_inertial_number, mean_diameter,
-                                                  scene.material.density, stage.pressure));
-    engine.step(servo);
+    if (state.servo.mode == servo_on_stress) {
+      const double p = -engine.stress().trace() / 3.0;
+      const double gas_rate = stage.gas_strain_per_step / state.time_step;
+      // Fast while the packing is a gas; then the inertial number at the target pressure.
+      servo.max_strain_rate = p < 0.01 * stage.pressure
+          ? gas_rate
+          : std::min(gas_rate, inertial_strain_rate(stage.max_inertial_number, mean_diameter,
+                                                    scene.material.density, stage.pressure));
+      engine.step(servo);
+    } else {
+      ServoTargets fixed;
+      fixed.stress_controlled = {false, false, false};
+      fixed.strain_rate = state.servo.mode == ramp_strain ? Vec3(state.servo.strain_rate.diagonal()) : Vec3::Zero();
+      const Mat3 kept = state.servo.strain_rate;
+      engine.step(fixed);
+      state.servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
+    }
     if (hooks.history_row && state.step % scene.history_interval == 0) hooks.history_row(measure(state));
     if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 &&
         state.step % scene.checkpoint_interval == 0)

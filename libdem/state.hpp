@@ -31,6 +31,9 @@ struct PairForces {
 // Cell control for one step: which diagonal components follow a stress target.
 struct ServoState {
   Mat3 strain_rate = Mat3::Zero();  // the cell's velocity gradient applied in the last step, 1/s
+  // How a stage drives the cell between its equilibrium checks (stages.cpp): 0 servo on the
+  // stress, 1 hold the cell still while the packing relaxes, 2 ramp at the stored strain_rate.
+  std::int64_t mode = 0;
 };
 
 // FIRE's adaptive variables (see engine.hpp); untouched by local damping.

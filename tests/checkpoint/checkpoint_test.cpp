@@ -76,6 +76,7 @@ void expect_same_state(const dem::State& a, const dem::State& b) {
   expect_bitwise(a.fire.alpha, b.fire.alpha, "fire.alpha");
   expect_bitwise(a.fire.step_factor, b.fire.step_factor, "fire.step_factor");
   EXPECT_EQ(a.fire.downhill_steps, b.fire.downhill_steps);
+  EXPECT_EQ(a.servo.mode, b.servo.mode);
   expect_bitwise(a.time, b.time, "time");
   EXPECT_EQ(a.step, b.step);
   EXPECT_EQ(a.stage_index, b.stage_index);

@@ -105,6 +105,7 @@ inline Sample make_sample(bool friction, int n = 7) {
     s.pair_forces.distance.push_back(2.0e-4 - overlap);
   }
   s.servo.strain_rate = mat(4, -1.0e-3, 1.0e-4);
+  s.servo.mode = 2;
   s.friction = friction ? 0.3 : 0.0;
   s.time_step = 1.234567890123e-8;
   s.fire.alpha = 0.0731;
