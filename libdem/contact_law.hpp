@@ -71,7 +71,12 @@ inline Vec3 carry_tangential(const Vec3& ft, const Vec3& n_old, const Vec3& n_ne
   }
   f -= n_new * n_new.dot(f);  // remove round-off out of the tangent plane
   if (twist != 0.0) {
-    const double ct = std::cos(twist), st = std::sin(twist);
+    // Per step the twist is ~1e-6 rad: the series is exact to round-off there and spares a
+    // sin and a cos per contact per step.
+    const double t2 = twist * twist;
+    const bool small = t2 < 1e-6;
+    const double ct = small ? 1.0 - 0.5 * t2 + t2 * t2 / 24.0 : std::cos(twist);
+    const double st = small ? twist * (1.0 - t2 / 6.0 + t2 * t2 / 120.0) : std::sin(twist);
     f = f * ct + n_new.cross(f) * st;  // f is perpendicular to n_new
   }
   return f;

@@ -46,7 +46,7 @@ ForceSummary evaluate_pairs(const HertzMindlin& law, const Mat3& cell_increment,
     out.overlap[k] = overlap;
     if (overlap <= 0.0) {
       out.force[k].setZero();
-      out.normal[k] = l / r;
+      out.normal[k].setZero();
       out.normal_force[k] = 0.0;
       if constexpr (Friction) {
         hist.tangential_force[k].setZero();

@@ -156,7 +156,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
     engine.initialise_forces();
     state.servo.mode = servo_on_stress;
   }
-  const double n_stages = static_cast<double>(scene.stages.size());
+  const double n_stages = static_cast<double>(scene.stages.size() - 1);  // generate is instant
   ServoTargets servo;
   servo.stress_controlled = {true, true, true};
   servo.stress = Vec3::Constant(-stage.pressure);
@@ -173,7 +173,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
         std::ostringstream status;
         status << (stage.relax ? "relax" : "compress") << " p=" << o.pressure / 1e3
                << " kPa phi=" << o.solid_fraction << " ufr=" << o.unbalanced_force_ratio;
-        hooks.progress((static_cast<double>(state.stage_index) + stage_progress(stage, o)) / n_stages,
+        hooks.progress((static_cast<double>(state.stage_index - 1) + stage_progress(stage, o)) / n_stages,
                        status.str());
       }
       if (in_equilibrium(stage, o)) break;
