@@ -61,14 +61,12 @@ struct HertzMindlin {
 // normal over the increment). Both are exact rotations, so |f_T| is preserved and f_T stays
 // perpendicular to n. Linearised: d f_T = -n (f_T . dn) + twist n x f_T.
 inline Vec3 carry_tangential(const Vec3& ft, const Vec3& n_old, const Vec3& n_new, double twist) {
-  Vec3 axis = n_old.cross(n_new);
-  const double s = axis.norm();    // sin of the turn
-  const double c = n_old.dot(n_new);  // cos of the turn
-  Vec3 f = ft;
-  if (s > 1e-300) {
-    axis /= s;  // Rodrigues, with sin and cos taken straight from the two normals
-    f = ft * c + axis.cross(ft) * s + axis * (axis.dot(ft) * (1.0 - c));
-  }
+  // Rotation taking unit a to unit b, applied to v: v c + k x v + k (k.v) / (1 + c), with
+  // k = a x b, c = a.b (Rodrigues with (1 - c)/|k|^2 = 1/(1 + c)): no square root, no division
+  // by a vanishing |k|. Contacts never turn by anything near pi in one increment.
+  const Vec3 k = n_old.cross(n_new);
+  const double c = n_old.dot(n_new);
+  Vec3 f = ft * c + k.cross(ft) + k * (k.dot(ft) / (1.0 + c));
   f -= n_new * n_new.dot(f);  // remove round-off out of the tangent plane
   if (twist != 0.0) {
     // Per step the twist is ~1e-6 rad: the series is exact to round-off there and spares a

@@ -1,5 +1,6 @@
 #include "libdem/stages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -21,6 +22,27 @@ std::string save_rng(const std::mt19937_64& rng) {
   std::ostringstream s;
   s << rng;
   return s.str();
+}
+
+// Numbers the particles along the bins of a grid (z, then y, then x): particles that touch are
+// then close in memory, and so are the pairs of the Verlet list, which is built particle by
+// particle. In reduced coordinates compression is affine, so the order stays good all run long.
+void sort_spatially(Particles& p, int bins) {
+  const std::size_t n = p.size();
+  std::vector<std::pair<std::int64_t, std::size_t>> key(n);
+  for (std::size_t a = 0; a < n; ++a) {
+    const auto b = [&](int c) { return std::min<std::int64_t>(bins - 1, static_cast<std::int64_t>(p.position[a][c] * bins)); };
+    key[a] = {(b(2) * bins + b(1)) * bins + b(0), a};
+  }
+  std::sort(key.begin(), key.end());
+  std::vector<Vec3> position(n);
+  std::vector<double> radius(n);
+  for (std::size_t a = 0; a < n; ++a) {
+    position[a] = p.position[key[a].second];
+    radius[a] = p.radius[key[a].second];
+  }
+  p.position = std::move(position);
+  p.radius = std::move(radius);
 }
 
 void place_gas(const Scene& scene, State& state, std::mt19937_64& rng, double solid_fraction) {
@@ -77,6 +99,7 @@ void place_gas(const Scene& scene, State& state, std::mt19937_64& rng, double so
       }
     }
   }
+  sort_spatially(p, bins);
   p.image.assign(n, Int3::Zero());
   p.velocity.assign(n, Vec3::Zero());
   p.force.assign(n, Vec3::Zero());
