@@ -460,6 +460,7 @@ int main(int argc, char** argv) {
       dem::CheckpointMeta meta;
       meta.label = "bench-packing";
       meta.material = packing.material;
+      if (const fs::path dir = fs::path(opt.write_packing).parent_path(); !dir.empty()) fs::create_directories(dir);
       dem::write_checkpoint(opt.write_packing, s0, obs, meta);
       std::cout << "Packing written to " << opt.write_packing << '\n';
     }
