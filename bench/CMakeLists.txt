@@ -6,3 +6,8 @@ target_compile_options(bench_dem_throughput PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_dem_throughput PRIVATE GRANSTIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(bench_stiff_phases stiff_phases.cpp)
 target_link_libraries(bench_stiff_phases PRIVATE stiff dem)
+# The static solve against bare CHOLMOD / UMFPACK calls on the same matrix (SuiteSparse headers and libraries).
+target_include_directories(bench_stiff_phases SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
+target_link_libraries(bench_stiff_phases PRIVATE ${SUITESPARSE_cholmod_LIBRARY} ${SUITESPARSE_umfpack_LIBRARY}
+                                                 ${SUITESPARSE_suitesparseconfig_LIBRARY})
+target_compile_options(bench_stiff_phases PRIVATE -Wall -Wextra)

@@ -1,19 +1,46 @@
-// Phases of the static solve beside a bare CHOLMOD factor-and-solve of the same matrix, in the
-// same run (issue 3). Usage: bench_stiff_phases [CHECKPOINT] [--cells N]
+// Phases of the static solve beside a bare factor-and-solve of the same matrix, in the same run
+// (issue 3). Usage:
+//   bench_stiff_phases [CHECKPOINT] [--repeats R] [--cells N] [--no-umfpack] [--no-geometric-on]
 // Without a checkpoint: a disordered periodic FCC packing of 4 N^3 spheres (Hertz–Mindlin glass,
-// mu = 0.4, overlaps ~4e-3 R), frozen, prestress terms off so K is symmetric (CHOLMOD).
+// mu = 0.4, overlaps ~4e-3 R).
+//
+// Two configurations, each run R times (median and min..max printed) in a child process of its
+// own, so that its peak resident memory (getrusage ru_maxrss of the child) is its own:
+//   1. frozen, --geometric off: K symmetric, static_solve picks CHOLMOD; bare = cholmod_analyze +
+//      cholmod_factorize + cholmod_solve (6 columns) with CHOLMOD's defaults on the same matrix.
+//   2. frozen, --geometric on: K not symmetric, static_solve picks UMFPACK; bare =
+//      umfpack_di_symbolic + umfpack_di_numeric + 6 umfpack_di_solve with UMFPACK's defaults.
+// UMFPACK runs with libstiff's controls (METIS ordering, no iterative refinement: see
+// libstiff/solvers.cpp); the environment variables BENCH_UMFPACK_ORDERING and BENCH_UMFPACK_IRSTEP
+// change the bare call's (UMFPACK's defaults are 1 = AMD and 2).
+// "The same matrix" is the one static_solve factorises: rattlers out, floppy spins tethered,
+// rotations scaled by the mean radius.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "libdem/forces.hpp"
 #include "libdem/neighbours.hpp"
 #include "libstiff/assembly.hpp"
+#include "libstiff/floppy.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/rattlers.hpp"
 #include "libstiff/solvers.hpp"
 #include "libstiff/static_solve.hpp"
+
+extern "C" {
+#include <cholmod.h>
+#include <umfpack.h>
+}
 
 namespace {
 
@@ -55,48 +82,318 @@ stiff::ContactNetwork disordered_fcc(int cells, const dem::HertzMindlin& law) {
   return stiff::network_from_state(dem::apply_increment(s, law, du, dt, dem::Mat3::Zero()), law);
 }
 
+// The matrix and loads static_solve hands to its backend (static_solve.cpp, solve_columns).
+struct Prepared {
+  stiff::SparseMatrix K;
+  Eigen::MatrixXd B;
+};
+Prepared prepare(const stiff::ContactNetwork& net, const stiff::DofMap& dofs, bool geometric) {
+  const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
+  stiff::AssemblyOptions ao;
+  ao.geometric = geometric;
+  ao.contact_active = rat.active_contact;
+  const stiff::Assembly as = stiff::assemble(net, dofs, ao);
+  Prepared p{as.K, as.load};
+  double mean_radius = 0;
+  for (double r : net.radius) mean_radius += r;
+  mean_radius /= static_cast<double>(net.n_particles());
+  auto modes = stiff::find_spin_modes(as.K, as.load, dofs, mean_radius);
+  if (!modes.empty()) stiff::tether_spin_modes(p.K, dofs, modes, mean_radius);
+  Eigen::VectorXd D = Eigen::VectorXd::Ones(p.K.rows());
+  if (dofs.rotations)
+    for (std::size_t q = 0; q < dofs.rotation.size(); ++q)
+      if (dofs.rotation[q] >= 0) D.segment<3>(dofs.rotation[q]).setConstant(1.0 / mean_radius);
+  p.K = D.asDiagonal() * p.K * D.asDiagonal();
+  p.B = D.asDiagonal() * p.B;
+  return p;
+}
+
+// What one timed run measured (all doubles, so that a child can send it through a pipe).
+enum Field {
+  f_read, f_rattlers, f_assembly, f_floppy, f_ordering, f_factorisation, f_solves, f_tensor, f_solve_total,
+  f_bare_analyse, f_bare_factorise, f_bare_solve, f_bare_total, f_end_to_end,
+  f_particles, f_contacts, f_unknowns, f_K_nnz, f_factor_nnz, f_flops, f_residual, f_rcond, f_bare_residual,
+  f_failed, n_fields
+};
+using Record = std::array<double, n_fields>;
+
+struct Bare {
+  double analyse = 0, factorise = 0, solve = 0, factor_nnz = 0, flops = 0, residual = 0;
+  bool failed = false;
+  std::string method, ordering;
+};
+
+Bare bare_cholmod(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
+  Bare out;
+  cholmod_common c;
+  cholmod_start(&c);
+  c.print = 0;
+  cholmod_sparse A{};
+  A.nrow = A.ncol = static_cast<size_t>(K.rows());
+  A.nzmax = static_cast<size_t>(K.nonZeros());
+  A.p = const_cast<int*>(K.outerIndexPtr());
+  A.i = const_cast<int*>(K.innerIndexPtr());
+  A.x = const_cast<double*>(K.valuePtr());
+  A.stype = 1;
+  A.itype = CHOLMOD_INT;
+  A.xtype = CHOLMOD_REAL;
+  A.dtype = CHOLMOD_DOUBLE;
+  A.sorted = A.packed = 1;
+  auto t0 = Clock::now();
+  cholmod_factor* L = cholmod_analyze(&A, &c);
+  out.analyse = since(t0);
+  t0 = Clock::now();
+  cholmod_factorize(&A, L, &c);
+  out.factorise = since(t0);
+  out.failed = c.status != CHOLMOD_OK;
+  out.factor_nnz = c.lnz;
+  out.flops = c.fl;
+  out.method = L->is_super ? "supernodal" : "simplicial";
+  const char* names[] = {"natural", "given", "AMD", "METIS", "NESDIS", "COLAMD", "postordered"};
+  out.ordering = L->ordering >= 0 && L->ordering <= 6 ? names[L->ordering] : "?";
+  Eigen::MatrixXd rhs = B;
+  cholmod_dense b{};
+  b.nrow = static_cast<size_t>(rhs.rows());
+  b.ncol = static_cast<size_t>(rhs.cols());
+  b.nzmax = b.nrow * b.ncol;
+  b.d = b.nrow;
+  b.x = rhs.data();
+  b.xtype = CHOLMOD_REAL;
+  b.dtype = CHOLMOD_DOUBLE;
+  t0 = Clock::now();
+  cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
+  out.solve = since(t0);
+  out.residual = stiff::backward_error(K, Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(X->x), B.rows(), B.cols()), B);
+  cholmod_free_dense(&X, &c);
+  cholmod_free_factor(&L, &c);
+  cholmod_finish(&c);
+  return out;
+}
+
+Bare bare_umfpack(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
+  Bare out;
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_di_defaults(control);
+  // The controls libstiff uses (solvers.cpp): METIS ordering, no iterative refinement.
+  // BENCH_UMFPACK_ORDERING / BENCH_UMFPACK_IRSTEP override them (UMFPACK's defaults: 1, 2).
+  control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  control[UMFPACK_IRSTEP] = 0;
+  if (const char* o = std::getenv("BENCH_UMFPACK_ORDERING")) control[UMFPACK_ORDERING] = std::atoi(o);
+  if (const char* o = std::getenv("BENCH_UMFPACK_IRSTEP")) control[UMFPACK_IRSTEP] = std::atoi(o);
+  const int n = static_cast<int>(K.rows());
+  void *symbolic = nullptr, *numeric = nullptr;
+  auto t0 = Clock::now();
+  int status = umfpack_di_symbolic(n, n, K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr(), &symbolic, control, info);
+  out.analyse = since(t0);
+  t0 = Clock::now();
+  if (status == UMFPACK_OK)
+    status = umfpack_di_numeric(K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr(), symbolic, &numeric, control, info);
+  out.factorise = since(t0);
+  if (status != UMFPACK_OK)
+    std::fprintf(stderr, "bare UMFPACK: status %d; estimates: numeric %.3g GB, peak %.3g GB, %.3g flops\n", status,
+                 info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT] / 1e9,
+                 info[UMFPACK_PEAK_MEMORY_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT] / 1e9, info[UMFPACK_FLOPS_ESTIMATE]);
+  umfpack_di_free_symbolic(&symbolic);
+  out.failed = status != UMFPACK_OK;
+  out.factor_nnz = info[UMFPACK_LNZ] + info[UMFPACK_UNZ];
+  out.flops = info[UMFPACK_FLOPS];
+  out.method = info[UMFPACK_STRATEGY_USED] == UMFPACK_STRATEGY_SYMMETRIC ? "LU, symmetric strategy" : "LU, unsymmetric";
+  const int o = static_cast<int>(info[UMFPACK_ORDERING_USED]);
+  out.ordering = o == UMFPACK_ORDERING_AMD ? "AMD" : o == UMFPACK_ORDERING_METIS ? "METIS" : std::to_string(o);
+  if (out.failed) {
+    std::fprintf(stderr, "bare UMFPACK failed, status %d\n", status);
+    return out;
+  }
+  Eigen::MatrixXd x(B.rows(), B.cols());
+  t0 = Clock::now();
+  for (int k = 0; k < B.cols(); ++k) {
+    const Eigen::VectorXd b = B.col(k);
+    umfpack_di_solve(UMFPACK_A, K.outerIndexPtr(), K.innerIndexPtr(), K.valuePtr(), x.col(k).data(), b.data(), numeric,
+                     control, info);
+  }
+  out.solve = since(t0);
+  umfpack_di_free_numeric(&numeric);
+  out.residual = stiff::backward_error(K, x, B);
+  return out;
+}
+
+struct Config {
+  std::string name;
+  bool geometric = false;
+};
+
+// One run: read (or build) the network, the static solve, the bare factor-and-solve.
+Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std::string& bare_desc,
+                std::string& solver_desc) {
+  Record rec{};
+  auto t0 = Clock::now();
+  const stiff::ContactNetwork net = checkpoint.empty() ? disordered_fcc(cells, dem::HertzMindlin::of(dem::Material{}, 0.4))
+                                                       : stiff::read_network(checkpoint);
+  rec[f_read] = since(t0);
+  stiff::SolveOptions o;
+  o.geometric = cfg.geometric;
+  t0 = Clock::now();
+  stiff::StaticSolveResult r;
+  try {
+    r = stiff::static_solve(net, o);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "static_solve (%s) failed: %s\n", cfg.name.c_str(), e.what());
+    rec[f_failed] = 1;
+    solver_desc = std::string("FAILED: ") + e.what();
+    const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
+    std::vector<int> degree(net.n_particles(), 0);  // pinned as static_solve pins: the best-connected particle
+    for (std::size_t c = 0; c < net.n_contacts(); ++c)
+      if (rat.active_contact[c]) ++degree[net.first[c]], ++degree[net.second[c]];
+    std::int32_t pinned = -1;
+    for (std::size_t q = 0; q < net.n_particles(); ++q)
+      if (rat.active_particle[q] && (pinned < 0 || degree[q] > degree[pinned])) pinned = static_cast<std::int32_t>(q);
+    r.dofs = stiff::make_dofs(rat.active_particle, net.rotations(), pinned);
+  }
+  rec[f_solve_total] = since(t0);
+  rec[f_end_to_end] = rec[f_read] + rec[f_solve_total];
+  const auto& t = r.timings;
+  rec[f_rattlers] = t.rattlers, rec[f_assembly] = t.assembly, rec[f_floppy] = t.floppy, rec[f_ordering] = t.analyse;
+  rec[f_factorisation] = t.factorise, rec[f_solves] = t.solve, rec[f_tensor] = t.tensor;
+  rec[f_particles] = static_cast<double>(r.n_particles), rec[f_contacts] = static_cast<double>(r.n_contacts);
+  rec[f_unknowns] = static_cast<double>(r.n_unknowns);
+  rec[f_residual] = r.residual, rec[f_rcond] = r.solver.rcond;
+  solver_desc = r.solver.backend + " " + r.solver.method + ", " + r.solver.ordering;
+  for (const auto& w : r.warnings) solver_desc += "; warning: " + w;
+
+  const Prepared p = prepare(net, r.dofs, cfg.geometric);
+  rec[f_K_nnz] = static_cast<double>(p.K.nonZeros());
+  t0 = Clock::now();
+  const Bare b = cfg.geometric ? bare_umfpack(p.K, p.B) : bare_cholmod(p.K, p.B);
+  rec[f_bare_total] = since(t0) ;
+  rec[f_bare_total] = b.analyse + b.factorise + b.solve;  // without the residual check
+  rec[f_bare_analyse] = b.analyse, rec[f_bare_factorise] = b.factorise, rec[f_bare_solve] = b.solve;
+  rec[f_factor_nnz] = b.factor_nnz, rec[f_flops] = b.flops, rec[f_bare_residual] = b.residual;
+  rec[f_failed] = rec[f_failed] || b.failed;
+  bare_desc = (cfg.geometric ? "UMFPACK " : "CHOLMOD ") + b.method + ", " + b.ordering;
+  return rec;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n == 0 ? 0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
+}
+
+// Runs the configuration `repeats` times in one child process; the parent reads the records
+// and the child's peak resident set.
+bool run_config(const std::string& checkpoint, int cells, const Config& cfg, int repeats) {
+  int fd[2];
+  if (pipe(fd) != 0) return false;
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    std::string bare_desc, solver_desc;
+    for (int k = 0; k < repeats; ++k) {
+      const Record rec = run_once(checkpoint, cells, cfg, bare_desc, solver_desc);
+      if (write(fd[1], rec.data(), sizeof(Record)) != static_cast<ssize_t>(sizeof(Record))) _exit(2);
+    }
+    char desc[1024] = {};
+    std::snprintf(desc, sizeof desc, "static_solve: %s | bare: %s", solver_desc.c_str(), bare_desc.c_str());
+    if (write(fd[1], desc, sizeof desc) != static_cast<ssize_t>(sizeof desc)) _exit(2);
+    _exit(0);
+  }
+  close(fd[1]);
+  std::vector<Record> recs;
+  Record rec;
+  for (int k = 0; k < repeats; ++k) {
+    std::size_t got = 0;
+    while (got < sizeof(Record)) {
+      const ssize_t n = read(fd[0], reinterpret_cast<char*>(rec.data()) + got, sizeof(Record) - got);
+      if (n <= 0) break;
+      got += static_cast<std::size_t>(n);
+    }
+    if (got < sizeof(Record)) break;
+    recs.push_back(rec);
+  }
+  char desc[1024] = {};
+  std::size_t got = 0;
+  while (got < sizeof desc) {
+    const ssize_t n = read(fd[0], desc + got, sizeof desc - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  close(fd[0]);
+  int status = 0;
+  struct rusage ru {};
+  wait4(pid, &status, 0, &ru);
+  if (recs.empty()) {
+    std::printf("\n### %s: no run completed (child status %d)\n", cfg.name.c_str(), status);
+    return false;
+  }
+  auto col = [&](Field f) {
+    std::vector<double> v;
+    for (const auto& r : recs) v.push_back(r[f]);
+    return v;
+  };
+  auto row = [&](const char* name, Field f) {
+    const auto v = col(f);
+    std::printf("| %s | %.3f | %.3f..%.3f |\n", name, median(v), *std::min_element(v.begin(), v.end()),
+                *std::max_element(v.begin(), v.end()));
+  };
+  const Record& r0 = recs.front();
+  std::printf("\n### %s\n\n", cfg.name.c_str());
+  std::printf("%.0f particles, %.0f contacts, %.0f unknowns, K nnz %.0f; factor nnz %.4g, %.4g flops; %s\n\n",
+              r0[f_particles], r0[f_contacts], r0[f_unknowns], r0[f_K_nnz], r0[f_factor_nnz], r0[f_flops], desc);
+  std::printf("| phase (%zu runs) | median s | min..max s |\n| --- | ---: | ---: |\n", recs.size());
+  row(checkpoint.empty() ? "build network" : "read", f_read);
+  row("rattlers", f_rattlers);
+  row("assembly", f_assembly);
+  row("floppy spins", f_floppy);
+  row("ordering (analyse)", f_ordering);
+  row("factorisation", f_factorisation);
+  row("solves (6 columns)", f_solves);
+  row("tensor", f_tensor);
+  row("**static_solve total**", f_solve_total);
+  row("**end to end (read + static_solve)**", f_end_to_end);
+  row("bare: analyse", f_bare_analyse);
+  row("bare: factorise", f_bare_factorise);
+  row("bare: 6 solves", f_bare_solve);
+  row("**bare factor-and-solve**", f_bare_total);
+  std::vector<double> ratio_solve, ratio_e2e;
+  for (const auto& r : recs) {
+    ratio_solve.push_back(r[f_solve_total] / r[f_bare_total]);
+    ratio_e2e.push_back(r[f_end_to_end] / r[f_bare_total]);
+  }
+  std::printf("\nratio static_solve / bare = %.2f (per-run median), end to end / bare = %.2f (goal <= 1.2)\n",
+              median(ratio_solve), median(ratio_e2e));
+  std::printf("residual (static_solve) %.2e, rcond %.2e, bare residual %.2e%s\n", r0[f_residual], r0[f_rcond],
+              r0[f_bare_residual], r0[f_failed] ? " — FAILED" : "");
+  std::printf("peak resident memory of this configuration's process: %.0f MiB (ru_maxrss)\n", ru.ru_maxrss / 1024.0);
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string checkpoint;
   int cells = 14;  // 10,976 spheres
+  int repeats = 3;
+  bool umfpack = true, cholmod = true;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     if (a == "--cells" && k + 1 < argc) cells = std::stoi(argv[++k]);
-    else checkpoint = a;
+    else if (a == "--repeats" && k + 1 < argc) repeats = std::stoi(argv[++k]);
+    else if (a == "--no-umfpack" || a == "--no-geometric-on") umfpack = false;
+    else if (a == "--no-cholmod") cholmod = false;
+    else if (a == "-h" || a == "--help") {
+      std::printf("usage: %s [CHECKPOINT] [--repeats R] [--cells N] [--no-umfpack] [--no-cholmod]\n", argv[0]);
+      return 0;
+    } else checkpoint = a;
   }
-  auto t0 = Clock::now();
-  const stiff::ContactNetwork net =
-      checkpoint.empty() ? disordered_fcc(cells, dem::HertzMindlin::of(dem::Material{}, 0.4)) : stiff::read_network(checkpoint);
-  const double t_read = since(t0);
-  stiff::SolveOptions o;
-  o.geometric = false;
-  t0 = Clock::now();
-  const stiff::StaticSolveResult r = stiff::static_solve(net, o);
-  const double t_solve = since(t0);
-
-  // Bare: the same K and L, straight into CHOLMOD (analyse + factorise + 6 solves).
-  const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-  stiff::AssemblyOptions ao;
-  ao.geometric = false;
-  ao.contact_active = rat.active_contact;
-  const stiff::Assembly as = stiff::assemble(net, r.dofs, ao);
-  t0 = Clock::now();
-  const stiff::Solution bare = stiff::solve(as.K, as.load, stiff::Backend::cholmod, true);
-  const double t_bare = since(t0);
-
-  std::printf("%s: %zu particles, %zu contacts, %zu unknowns, K nnz %ld\n",
-              checkpoint.empty() ? "disordered FCC" : checkpoint.c_str(), r.n_particles, r.n_contacts, r.n_unknowns,
-              static_cast<long>(as.K.nonZeros()));
-  std::printf("phases (s): %s %.3f | rattlers %.3f | assembly %.3f | floppy %.3f | ordering %.3f | factorisation %.3f"
-              " | solves %.3f | tensor %.3f | static_solve total %.3f\n",
-              checkpoint.empty() ? "build" : "read", t_read, r.timings.rattlers, r.timings.assembly, r.timings.floppy,
-              r.timings.analyse, r.timings.factorise, r.timings.solve, r.timings.tensor, t_solve);
-  std::printf("bare CHOLMOD (%s, %s): analyse %.3f factorise %.3f solve %.3f total %.3f; factor nnz %.3g, %.3g flops\n",
-              bare.report.method.c_str(), bare.report.ordering.c_str(), bare.report.analyse_seconds,
-              bare.report.factorise_seconds, bare.report.solve_seconds, t_bare, bare.report.factor_nonzeros,
-              bare.report.flops);
-  std::printf("ratio static_solve / bare CHOLMOD = %.2f (goal <= 1.2); residual %.2e, rcond %.2e\n", t_solve / t_bare,
-              r.residual, r.solver.rcond);
-  return 0;
+  const char* env_blas = std::getenv("OPENBLAS_NUM_THREADS");
+  const char* env_omp = std::getenv("OMP_NUM_THREADS");
+  std::printf("## static solve: %s\n\nOPENBLAS_NUM_THREADS=%s OMP_NUM_THREADS=%s, %d repeats\n",
+              checkpoint.empty() ? ("disordered FCC, " + std::to_string(4 * cells * cells * cells) + " spheres").c_str()
+                                 : checkpoint.c_str(),
+              env_blas ? env_blas : "(unset)", env_omp ? env_omp : "(unset)", repeats);
+  bool ok = true;
+  if (cholmod) ok &= run_config(checkpoint, cells, {"frozen, --geometric off (symmetric K: CHOLMOD)", false}, repeats);
+  if (umfpack) ok &= run_config(checkpoint, cells, {"frozen, --geometric on (non-symmetric K: UMFPACK)", true}, repeats);
+  return ok ? 0 : 1;
 }

@@ -27,7 +27,8 @@ struct Assembly {
   Eigen::MatrixXd load;  // dof x 6: L, column m for the unit strain E^(m) (voigt.hpp)
   StressRows stress_dofs;  // 6 x dof: d sigma / d q, rows in Voigt order
   Matrix6 stress_strain;   // d sigma / d epsilon at q = 0: the affine (Voigt) tensor
-  bool symmetric = false;  // K equal to its transpose to round-off
+  double asymmetry = 0;    // max |K - K^T| / max |K|
+  bool symmetric = false;  // K equal to its transpose to round-off (asymmetry <= 1e-13)
 };
 
 Assembly assemble(const ContactNetwork& network, const DofMap& dofs, const AssemblyOptions& options);

@@ -1,44 +1,109 @@
 #include "libstiff/floppy.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 namespace stiff {
 
 namespace {
-// The particle's largest rotational diagonal entry: the scale of its spin stiffness.
-double spin_scale(const SparseMatrix& K, std::int32_t r0) {
+
+// The particle's unknowns (translation first, then rotation) and their unit factors w: the
+// scaled unknown is x / w, so rotations are measured as length * theta.
+struct Block {
+  std::vector<int> index;
+  std::vector<double> w;
+  int n_translation = 0;
+};
+
+Block block_of(const DofMap& dofs, std::size_t p, double length) {
+  Block b;
+  if (dofs.translation[p] >= 0) {
+    for (int a = 0; a < 3; ++a) b.index.push_back(dofs.translation[p] + a), b.w.push_back(1.0);
+    b.n_translation = 3;
+  }
+  if (dofs.rotations && dofs.rotation[p] >= 0)
+    for (int a = 0; a < 3; ++a) b.index.push_back(dofs.rotation[p] + a), b.w.push_back(1.0 / length);
+  return b;
+}
+
+// The scaled unit vector of a mode on its particle's block.
+Eigen::VectorXd scaled_mode(const FloppyMode& m, const Block& b, double length) {
+  Eigen::VectorXd v(static_cast<int>(b.index.size()));
+  for (int a = 0; a < b.n_translation; ++a) v[a] = m.translation[a];
+  for (int a = b.n_translation; a < v.size(); ++a) v[a] = length * m.axis[a - b.n_translation];
+  return v.normalized();
+}
+
+// The particle's largest diagonal entry in scaled units.
+double block_scale(const SparseMatrix& K, const Block& b) {
   double s = 0;
-  for (int b = 0; b < 3; ++b) s = std::max(s, std::abs(K.coeff(r0 + b, r0 + b)));
+  for (std::size_t a = 0; a < b.index.size(); ++a)
+    s = std::max(s, b.w[a] * b.w[a] * std::abs(K.coeff(b.index[a], b.index[a])));
   return s;
 }
+
 }  // namespace
 
 std::vector<FloppyMode> find_spin_modes(const SparseMatrix& K, const Eigen::MatrixXd& load, const DofMap& dofs,
-                                        double tolerance) {
+                                        double length, double tolerance) {
   std::vector<FloppyMode> modes;
-  if (!dofs.rotations) return modes;
-  const double load_scale = load.size() ? load.cwiseAbs().maxCoeff() : 0.0;
+  if (!dofs.rotations) return modes;  // translations only: a particle with 4 contacts in equilibrium is held
+  // Row scaling of K and the load: rotation rows are torques, divided by `length`.
+  Eigen::VectorXd d = Eigen::VectorXd::Ones(K.rows());
+  for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
+    if (dofs.rotation[p] >= 0) d.segment<3>(dofs.rotation[p]).setConstant(1.0 / length);
+  const double load_scale = load.size() ? (d.asDiagonal() * load).cwiseAbs().maxCoeff() : 0.0;
   for (std::size_t p = 0; p < dofs.rotation.size(); ++p) {
-    const std::int32_t r0 = dofs.rotation[p];
-    if (r0 < 0) continue;
-    // Gram matrix of the particle's three spin columns (K is column-major).
-    Mat3 G = Mat3::Zero();
-    for (int a = 0; a < 3; ++a)
-      for (int b = a; b < 3; ++b) {
-        G(a, b) = K.col(r0 + a).dot(K.col(r0 + b));
-        G(b, a) = G(a, b);
+    if (dofs.rotation[p] < 0) continue;
+    const Block b = block_of(dofs, p, length);
+    const int k = static_cast<int>(b.index.size());
+    // The particle's scaled columns, densely on the rows they touch; their singular values
+    // (not the eigenvalues of their Gram matrix, which would square the round-off and hide a
+    // mode like the rotation about a chord behind an error of sqrt(eps) |K|).
+    std::vector<int> rows;
+    for (int a = 0; a < k; ++a)
+      for (SparseMatrix::InnerIterator it(K, b.index[a]); it; ++it) rows.push_back(static_cast<int>(it.row()));
+    std::sort(rows.begin(), rows.end());
+    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+    Eigen::MatrixXd C = Eigen::MatrixXd::Zero(static_cast<int>(rows.size()), k);
+    for (int a = 0; a < k; ++a)
+      for (SparseMatrix::InnerIterator it(K, b.index[a]); it; ++it) {
+        const auto at = std::lower_bound(rows.begin(), rows.end(), static_cast<int>(it.row())) - rows.begin();
+        C(static_cast<int>(at), a) = d[it.row()] * it.value() * b.w[a];
       }
-    const double scale = spin_scale(K, r0);
-    Eigen::SelfAdjointEigenSolver<Mat3> eig(G);
-    for (int k = 0; k < 3; ++k) {
-      if (!(eig.eigenvalues()[k] <= std::pow(tolerance * scale, 2))) continue;
+    const double scale = block_scale(K, b);
+    if (C.rows() < k) C.conservativeResizeLike(Eigen::MatrixXd::Zero(k, k));  // fewer rows than unknowns: padded
+    // Most particles are plainly held: the eigenvalues of the Gram matrix (accurate to about
+    // eps |C|^2) rule a mode out cheaply; only the doubtful ones get the SVD.
+    const Eigen::MatrixXd G = C.transpose() * C;
+    const Eigen::VectorXd gram = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G, Eigen::EigenvaluesOnly).eigenvalues();
+    if (gram[0] > std::pow(tolerance * scale, 2) + 1e-12 * gram[k - 1]) continue;
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
+    for (int e = 0; e < k; ++e) {
+      if (!(svd.singularValues()[e] <= tolerance * scale)) continue;
+      const Eigen::VectorXd v = svd.matrixV().col(e);
       FloppyMode m;
       m.particle = static_cast<std::int32_t>(p);
-      m.axis = eig.eigenvectors().col(k).normalized();
-      for (int c = 0; c < load.cols(); ++c)
-        m.load_projection = std::max(m.load_projection,
-                                     std::abs(m.axis.dot(load.block<3, 1>(r0, c))) / (load_scale > 0 ? load_scale : 1.0));
+      const Vec3 theta = v.tail<3>() / length;  // physical spin
+      const Vec3 u = b.n_translation ? Vec3(v.head<3>()) : Vec3::Zero();
+      if (theta.norm() * length > 1e-12) {
+        // Fix the sign so that the axis is reported the same way whatever the SVD gives.
+        Eigen::Index largest = 0;
+        theta.cwiseAbs().maxCoeff(&largest);
+        const double sign = theta[largest] < 0 ? -1.0 : 1.0;
+        m.axis = sign * theta / theta.norm();
+        m.translation = sign * u / theta.norm();
+      } else {
+        m.translation = u.normalized();
+      }
+      const Eigen::VectorXd vs = scaled_mode(m, b, length);
+      for (int c = 0; c < load.cols(); ++c) {
+        double proj = 0;
+        for (int a = 0; a < k; ++a) proj += vs[a] * d[b.index[a]] * load(b.index[a], c);
+        m.load_projection = std::max(m.load_projection, std::abs(proj) / (load_scale > 0 ? load_scale : 1.0));
+      }
       m.excited = m.load_projection > 1e-9;
       modes.push_back(m);
     }
@@ -46,15 +111,41 @@ std::vector<FloppyMode> find_spin_modes(const SparseMatrix& K, const Eigen::Matr
   return modes;
 }
 
-void tether_spin_modes(SparseMatrix& K, const DofMap& dofs, const std::vector<FloppyMode>& modes) {
-  for (const FloppyMode& m : modes) {
-    const std::int32_t r0 = dofs.rotation[m.particle];
-    double scale = spin_scale(K, r0);
+void tether_spin_modes(SparseMatrix& K, const DofMap& dofs, std::vector<FloppyMode>& modes, double length) {
+  for (FloppyMode& m : modes) {
+    const Block b = block_of(dofs, static_cast<std::size_t>(m.particle), length);
+    double scale = block_scale(K, b);
     if (!(scale > 0)) scale = 1.0;
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) K.coeffRef(r0 + a, r0 + b) += scale * m.axis[a] * m.axis[b];
+    m.tether = scale;
+    const Eigen::VectorXd v = scaled_mode(m, b, length);
+    // K_scaled += scale v v^T, K_scaled = W K W on the block.
+    for (std::size_t a = 0; a < b.index.size(); ++a)
+      for (std::size_t c = 0; c < b.index.size(); ++c)
+        K.coeffRef(b.index[a], b.index[c]) += scale * v[a] * v[c] / (b.w[a] * b.w[c]);
   }
   K.makeCompressed();
+}
+
+void measure_mode_excitation(std::vector<FloppyMode>& modes, const DofMap& dofs, const Eigen::MatrixXd& x,
+                             const Eigen::MatrixXd& load, double length) {
+  double load_scale = 0;
+  for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
+    for (std::int32_t first : {dofs.translation[p], dofs.rotation[p]})
+      if (first >= 0) {
+        const double d = first == dofs.rotation[p] ? 1.0 / length : 1.0;
+        load_scale = std::max(load_scale, d * load.middleRows(first, 3).cwiseAbs().maxCoeff());
+      }
+  for (FloppyMode& m : modes) {
+    const Block b = block_of(dofs, static_cast<std::size_t>(m.particle), length);
+    const Eigen::VectorXd v = scaled_mode(m, b, length);
+    m.load_projection = 0;
+    for (int c = 0; c < x.cols(); ++c) {
+      double vx = 0;  // v . x in scaled unknowns (x / w)
+      for (std::size_t a = 0; a < b.index.size(); ++a) vx += v[a] * x(b.index[a], c) / b.w[a];
+      m.load_projection = std::max(m.load_projection, m.tether * std::abs(vx) / (load_scale > 0 ? load_scale : 1.0));
+    }
+    m.excited = !(m.load_projection <= 1e-9);
+  }
 }
 
 }  // namespace stiff

@@ -104,6 +104,7 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
   for (const auto& m : r.floppy_modes)
     modes.push_back({{"particle", m.particle},
                      {"axis", {m.axis.x(), m.axis.y(), m.axis.z()}},
+                     {"translation", {m.translation.x(), m.translation.y(), m.translation.z()}},
                      {"load_projection", m.load_projection},
                      {"excited", m.excited}});
   j["floppy_modes"] = modes;

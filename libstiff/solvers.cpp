@@ -1,6 +1,7 @@
 #include "libstiff/solvers.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -117,11 +118,20 @@ std::string umfpack_ordering(double o) {
   }
 }
 
+// Backward error above which a column solved without refinement is refined.
+constexpr double refine_above = 1e-13;
+
 Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B) {
   Solution out;
   out.report.backend = "umfpack";
   double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
   umfpack_di_defaults(control);
+  // METIS: UMFPACK's default (AMD on K + K^T) fills in badly on a 3D contact network; at 10,000
+  // spheres it wants ~12 GB for the factors against ~1.4 GB with METIS (bench/README.md).
+  control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  // No iterative refinement by default: the backward error is measured after the solve, and a
+  // column is refined only when it needs it (below). Refinement costs three times the solve.
+  control[UMFPACK_IRSTEP] = 0;
   const int n = static_cast<int>(K.rows());
   const int* Ap = K.outerIndexPtr();
   const int* Ai = K.innerIndexPtr();
@@ -132,6 +142,7 @@ Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B) {
   int status = umfpack_di_symbolic(n, n, Ap, Ai, Ax, &symbolic, control, info);
   out.report.analyse_seconds = seconds_since(t0);
   if (status != UMFPACK_OK) throw std::runtime_error("umfpack_di_symbolic failed (status " + std::to_string(status) + ")");
+  const double numeric_bytes_estimate = info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
   t0 = Clock::now();
   status = umfpack_di_numeric(Ap, Ai, Ax, symbolic, &numeric, control, info);
   out.report.factorise_seconds = seconds_since(t0);
@@ -148,14 +159,23 @@ Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B) {
     out.report.problem = "K is singular (UMFPACK found a zero pivot)";
   } else if (status != UMFPACK_OK) {
     umfpack_di_free_numeric(&numeric);
+    if (status == UMFPACK_ERROR_out_of_memory)
+      throw std::runtime_error("umfpack_di_numeric: out of memory for the LU factors of K (" + std::to_string(n) +
+                               " unknowns; estimated up to " + std::to_string(numeric_bytes_estimate / 1e9) +
+                               " GB); use --geometric off (symmetric K, CHOLMOD) or a smaller packing");
     throw std::runtime_error("umfpack_di_numeric failed (status " + std::to_string(status) + ")");
   }
   out.x.resize(B.rows(), B.cols());
   t0 = Clock::now();
+  double refine_control[UMFPACK_CONTROL];
+  std::copy(control, control + UMFPACK_CONTROL, refine_control);
+  refine_control[UMFPACK_IRSTEP] = 2;  // UMFPACK's default
   for (int k = 0; k < B.cols(); ++k) {
     const Eigen::VectorXd b = B.col(k);
     Eigen::VectorXd x(B.rows());
     umfpack_di_solve(UMFPACK_A, Ap, Ai, Ax, x.data(), b.data(), numeric, control, info);
+    if (!out.report.failed && !(backward_error(K, x, b) <= refine_above))
+      umfpack_di_solve(UMFPACK_A, Ap, Ai, Ax, x.data(), b.data(), numeric, refine_control, info);
     out.x.col(k) = x;
   }
   out.report.solve_seconds = seconds_since(t0);

@@ -44,36 +44,45 @@ std::string sci(double v) {
 
 ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const RattlerRemoval& rattlers,
                             const std::vector<ContactState>& states, const SolveOptions& opt, Timings& t) {
-  ColumnsSolved out;
   auto t0 = Clock::now();
   AssemblyOptions aopt;
   aopt.geometric = opt.geometric;
   aopt.contact_state = states;
   aopt.contact_active = rattlers.active_contact;
-  out.assembly = assemble(net, dofs, aopt);
+  ColumnsSolved out;
+  {
+    // Eigen 3.4's SparseMatrix has no move assignment: K is swapped in, not copied.
+    Assembly assembled = assemble(net, dofs, aopt);
+    SparseMatrix K;
+    K.swap(assembled.K);
+    out.assembly = std::move(assembled);
+    out.assembly.K.swap(K);
+  }
   t.assembly += seconds_since(t0);
 
   t0 = Clock::now();
   const SparseMatrix& K = out.assembly.K;
   const Eigen::MatrixXd& L = out.assembly.load;
-  out.modes = find_spin_modes(K, L, dofs);
+  // Rotations are measured in lengths (R_mean theta) for the floppy-mode search and the
+  // factorisation, so that K's entries share one unit: otherwise the pivots differ by (R/1 m)^2
+  // and every condition estimate would be dominated by the choice of units. The symmetric
+  // scaling D K D keeps K's symmetry.
+  double mean_radius = 0;
+  for (double r : net.radius) mean_radius += r;
+  mean_radius /= static_cast<double>(net.n_particles());
+  out.modes = find_spin_modes(K, L, dofs, mean_radius);
   SparseMatrix K_solve = K;
-  if (!out.modes.empty()) tether_spin_modes(K_solve, dofs, out.modes);
+  if (!out.modes.empty()) tether_spin_modes(K_solve, dofs, out.modes, mean_radius);
   t.floppy += seconds_since(t0);
 
   const bool symmetric = out.assembly.symmetric;
-  // Rotations are measured in lengths (R_mean theta) for the factorisation, so that K's entries
-  // share one unit: otherwise the pivots differ by (R/1 m)^2 and every condition estimate would
-  // be dominated by the choice of units. The symmetric scaling D K D keeps K's symmetry.
   Eigen::VectorXd D = Eigen::VectorXd::Ones(K.rows());
-  if (dofs.rotations) {
-    double mean_radius = 0;
-    for (double r : net.radius) mean_radius += r;
-    mean_radius /= static_cast<double>(net.n_particles());
+  if (dofs.rotations)
     for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
       if (dofs.rotation[p] >= 0) D.segment<3>(dofs.rotation[p]).setConstant(1.0 / mean_radius);
-  }
-  K_solve = D.asDiagonal() * K_solve * D.asDiagonal();
+  if (dofs.rotations)  // D K D, in place
+    for (int c = 0; c < K_solve.outerSize(); ++c)
+      for (SparseMatrix::InnerIterator it(K_solve, c); it; ++it) it.valueRef() *= D[it.row()] * D[c];
   const Eigen::MatrixXd L_scaled = D.asDiagonal() * L;
   Solution s = solve(K_solve, L_scaled, opt.backend, symmetric);
   auto numerically_singular = [](const SolverReport& r) {
@@ -116,6 +125,7 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
   }
   out.report = s.report;
   out.X = D.asDiagonal() * s.x;
+  if (!out.modes.empty()) measure_mode_excitation(out.modes, dofs, out.X, L, mean_radius);
   // The answer is that of the untethered network only if the load lies in K's range.
   const Eigen::MatrixXd r = K * out.X - L;
   for (int c = 0; c < L.cols(); ++c) {
@@ -200,11 +210,19 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   R.n_rattlers = rattlers.n_rattlers;
   R.rattler_passes = rattlers.passes;
   for (auto a : rattlers.active_contact) R.n_active_contacts += a;
-  for (std::size_t p = 0; p < net.n_particles(); ++p)
-    if (rattlers.active_particle[p]) {
-      R.pinned_particle = static_cast<std::int32_t>(p);
-      break;
-    }
+  // The pinned particle is the best-connected one: pinning a particle held by two contacts would
+  // turn its local floppy mode (rotation about the chord, with a translation) into a collective one.
+  {
+    std::vector<int> degree(net.n_particles(), 0);
+    for (std::size_t c = 0; c < net.n_contacts(); ++c)
+      if (rattlers.active_contact[c]) ++degree[net.first[c]], ++degree[net.second[c]];
+    int best = -1;
+    for (std::size_t p = 0; p < net.n_particles(); ++p)
+      if (rattlers.active_particle[p] && degree[p] > best) {
+        best = degree[p];
+        R.pinned_particle = static_cast<std::int32_t>(p);
+      }
+  }
   if (R.pinned_particle < 0)
     throw std::runtime_error("static solve: no particle is held by the network (all " + std::to_string(R.n_particles) +
                              " are rattlers with fewer than " + std::to_string(rattlers.min_contacts) + " contacts)");
@@ -259,7 +277,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
 
   ColumnsSolved solved = solve_columns(net, dofs, rattlers, states, opt, R.timings);
   R.A_affine = solved.assembly.stress_strain;
-  R.asymmetry = asymmetry(solved.assembly.K);
+  R.asymmetry = solved.assembly.asymmetry;
   t0 = Clock::now();
   R.A = solved.assembly.stress_strain - solved.assembly.stress_dofs * solved.X;
   R.timings.tensor += seconds_since(t0);

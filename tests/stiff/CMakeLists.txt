@@ -26,4 +26,4 @@ target_link_libraries(stiff_checkpoint_test PRIVATE stiff_test_support stiff dem
 
 # Packings made by libdem's engine in the test (isotropic, near-isostatic, at the Coulomb cap).
 granstiff_test(stiff_libdem_packings_test test_libdem_packings.cpp)
-target_link_libraries(stiff_libdem_packings_test PRIVATE stiff dem)
+target_link_libraries(stiff_libdem_packings_test PRIVATE stiff_test_support stiff dem)
