@@ -11,3 +11,7 @@ target_include_directories(bench_stiff_phases SYSTEM PRIVATE ${SUITESPARSE_INCLU
 target_link_libraries(bench_stiff_phases PRIVATE ${SUITESPARSE_cholmod_LIBRARY} ${SUITESPARSE_umfpack_LIBRARY}
                                                  ${SUITESPARSE_suitesparseconfig_LIBRARY})
 target_compile_options(bench_stiff_phases PRIVATE -Wall -Wextra)
+add_executable(bench_stiff_scaling stiff_scaling.cpp)
+target_link_libraries(bench_stiff_scaling PRIVATE stiff dem ${SUITESPARSE_cholmod_LIBRARY} ${SUITESPARSE_suitesparseconfig_LIBRARY})
+target_include_directories(bench_stiff_scaling SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
+target_compile_options(bench_stiff_scaling PRIVATE -Wall -Wextra)

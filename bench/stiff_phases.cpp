@@ -15,11 +15,15 @@
 // change the bare call's (UMFPACK's defaults are 1 = AMD and 2).
 // "The same matrix" is the one static_solve factorises: rattlers out, floppy spins tethered,
 // rotations scaled by the mean radius.
+#include <dlfcn.h>
+#include <link.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <climits>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -368,6 +372,33 @@ bool run_config(const std::string& checkpoint, int cells, const Config& cfg, int
   return true;
 }
 
+// Which BLAS the process runs on: the loaded libraries named like one, and OpenBLAS's own
+// configuration and thread count when it is there.
+void print_blas() {
+  std::string libs;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* out) {
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        if (name.find("blas") != std::string::npos || name.find("lapack") != std::string::npos ||
+            name.find("mkl") != std::string::npos)
+        {
+          char real[4096];
+          *static_cast<std::string*>(out) += "\n  " + name;
+          if (realpath(name.c_str(), real) && name != real) *static_cast<std::string*>(out) += std::string(" -> ") + real;
+        }
+        return 0;
+      },
+      &libs);
+  std::printf("BLAS/LAPACK libraries loaded:%s\n", libs.empty() ? " (none found)" : libs.c_str());
+  using config_fn = char* (*)();
+  using threads_fn = int (*)();
+  if (auto config = reinterpret_cast<config_fn>(dlsym(RTLD_DEFAULT, "openblas_get_config")))
+    std::printf("OpenBLAS: %s", config());
+  if (auto threads = reinterpret_cast<threads_fn>(dlsym(RTLD_DEFAULT, "openblas_get_num_threads")))
+    std::printf(", %d threads", threads());
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -392,6 +423,7 @@ int main(int argc, char** argv) {
               checkpoint.empty() ? ("disordered FCC, " + std::to_string(4 * cells * cells * cells) + " spheres").c_str()
                                  : checkpoint.c_str(),
               env_blas ? env_blas : "(unset)", env_omp ? env_omp : "(unset)", repeats);
+  print_blas();
   bool ok = true;
   if (cholmod) ok &= run_config(checkpoint, cells, {"frozen, --geometric off (symmetric K: CHOLMOD)", false}, repeats);
   if (umfpack) ok &= run_config(checkpoint, cells, {"frozen, --geometric on (non-symmetric K: UMFPACK)", true}, repeats);

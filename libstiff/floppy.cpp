@@ -49,30 +49,28 @@ double block_scale(const SparseMatrix& K, const Block& b) {
 std::vector<FloppyMode> find_spin_modes(const SparseMatrix& K, const Eigen::MatrixXd& load, const DofMap& dofs,
                                         double length, double tolerance) {
   std::vector<FloppyMode> modes;
-  if (!dofs.rotations) return modes;  // translations only: a particle with 4 contacts in equilibrium is held
   // Row scaling of K and the load: rotation rows are torques, divided by `length`.
   Eigen::VectorXd d = Eigen::VectorXd::Ones(K.rows());
   for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
     if (dofs.rotation[p] >= 0) d.segment<3>(dofs.rotation[p]).setConstant(1.0 / length);
   const double load_scale = load.size() ? (d.asDiagonal() * load).cwiseAbs().maxCoeff() : 0.0;
+  std::vector<int> slot(static_cast<std::size_t>(K.rows()), -1);  // row -> row of C, -1 when not used
+  std::vector<int> rows;
   for (std::size_t p = 0; p < dofs.rotation.size(); ++p) {
-    if (dofs.rotation[p] < 0) continue;
     const Block b = block_of(dofs, p, length);
     const int k = static_cast<int>(b.index.size());
+    if (k == 0) continue;  // a rattler, or the pinned particle of a network without rotations
     // The particle's scaled columns, densely on the rows they touch; their singular values
     // (not the eigenvalues of their Gram matrix, which would square the round-off and hide a
     // mode like the rotation about a chord behind an error of sqrt(eps) |K|).
-    std::vector<int> rows;
+    rows.clear();
     for (int a = 0; a < k; ++a)
-      for (SparseMatrix::InnerIterator it(K, b.index[a]); it; ++it) rows.push_back(static_cast<int>(it.row()));
-    std::sort(rows.begin(), rows.end());
-    rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+      for (SparseMatrix::InnerIterator it(K, b.index[a]); it; ++it)
+        if (slot[it.row()] < 0) slot[it.row()] = static_cast<int>(rows.size()), rows.push_back(static_cast<int>(it.row()));
     Eigen::MatrixXd C = Eigen::MatrixXd::Zero(static_cast<int>(rows.size()), k);
     for (int a = 0; a < k; ++a)
-      for (SparseMatrix::InnerIterator it(K, b.index[a]); it; ++it) {
-        const auto at = std::lower_bound(rows.begin(), rows.end(), static_cast<int>(it.row())) - rows.begin();
-        C(static_cast<int>(at), a) = d[it.row()] * it.value() * b.w[a];
-      }
+      for (SparseMatrix::InnerIterator it(K, b.index[a]); it; ++it) C(slot[it.row()], a) = d[it.row()] * it.value() * b.w[a];
+    for (int r : rows) slot[r] = -1;
     const double scale = block_scale(K, b);
     if (C.rows() < k) C.conservativeResizeLike(Eigen::MatrixXd::Zero(k, k));  // fewer rows than unknowns: padded
     // Most particles are plainly held: the eigenvalues of the Gram matrix (accurate to about
@@ -86,7 +84,7 @@ std::vector<FloppyMode> find_spin_modes(const SparseMatrix& K, const Eigen::Matr
       const Eigen::VectorXd v = svd.matrixV().col(e);
       FloppyMode m;
       m.particle = static_cast<std::int32_t>(p);
-      const Vec3 theta = v.tail<3>() / length;  // physical spin
+      const Vec3 theta = k > b.n_translation ? Vec3(v.tail<3>() / length) : Vec3::Zero();  // physical spin
       const Vec3 u = b.n_translation ? Vec3(v.head<3>()) : Vec3::Zero();
       if (theta.norm() * length > 1e-12) {
         // Fix the sign so that the axis is reported the same way whatever the SVD gives.

@@ -4,8 +4,9 @@
 // two diametrically opposite contacts about the line through them; the rotation of a particle
 // held by two contacts anywhere about the chord through the two contact points (a spin plus the
 // translation of the centre that keeps both contact points still); spins and slips along a
-// sliding contact's free direction. They are tethered (a spring on that motion alone), which
-// changes nothing else when the load does not excite them.
+// sliding contact's free direction; without rotations, the translation of a particle whose
+// contacts are coplanar. They are tethered (a spring on that motion alone), which changes nothing
+// else when the load does not excite them.
 #include <vector>
 
 #include "libstiff/assembly.hpp"

@@ -23,6 +23,11 @@ constexpr double singular_rcond = 1e-13;
 constexpr double tether_scale = 1e-9;
 // Relative residual of the untethered system above which the load excites a floppy mode.
 constexpr double excitation_residual = 1e-6;
+// A plastic multiplier rate within this fraction of K_T |dl| of zero is a tie: either slip state
+// agrees with the increment. It must exceed the solve's forward error (about 1e-16 / rcond):
+// with 1e-10 a contact whose sticking increment lies on the cone to 1e-7 (a near-floppy particle,
+// rcond ~1e-7 with the prestress terms) flipped between its two states for ever.
+constexpr double consistency_tie = 1e-6;
 
 struct ColumnsSolved {
   Assembly assembly;
@@ -169,11 +174,11 @@ ColumnConsistency check_column(const ContactNetwork& net, const DofMap& dofs, co
     const bool sliding = states[c] == ContactState::sliding;
     if (sliding) {
       ++cc.n_sliding_assumed;
-      if (lambda < -1e-10 * scale) {
+      if (lambda < -consistency_tie * scale) {
         ++cc.n_stop_sliding;
         if (violators) violators->push_back(c);
       }
-    } else if (lambda > 1e-10 * scale) {
+    } else if (lambda > consistency_tie * scale) {
       ++cc.n_start_sliding;
       if (violators) violators->push_back(c);
     }

@@ -27,3 +27,7 @@ target_link_libraries(stiff_checkpoint_test PRIVATE stiff_test_support stiff dem
 # Packings made by libdem's engine in the test (isotropic, near-isostatic, at the Coulomb cap).
 granstiff_test(stiff_libdem_packings_test test_libdem_packings.cpp)
 target_link_libraries(stiff_libdem_packings_test PRIVATE stiff_test_support stiff dem)
+
+# Local floppy modes of particles held by two contacts and of sliding contacts.
+granstiff_test(stiff_local_modes_test test_local_modes.cpp)
+target_link_libraries(stiff_local_modes_test PRIVATE stiff_test_support stiff dem)

@@ -9,8 +9,11 @@
 #include <cstdio>
 
 #include "libdem/stages.hpp"
+#include "libstiff/assembly.hpp"
 #include "libstiff/contact_jacobian.hpp"
+#include "libstiff/floppy.hpp"
 #include "libstiff/network.hpp"
+#include "libstiff/rattlers.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
 #include "libstiff/voigt.hpp"
@@ -108,6 +111,54 @@ void expect_coherent_diagnostics(const stiff::StaticSolveResult& r) {
   EXPECT_TRUE(r.A.allFinite());
 }
 
+// Love–Weber stress over the pairs of the state's pair list that are contacts the solve keeps:
+// rattlers and their contacts are not part of A (a rattler's contact still carries a little force
+// in the DEM, and differentiating it would put ~1e-4 of A from ~20 feeble contacts into the
+// comparison).
+Eigen::Matrix<double, 6, 1> kept_stress(const dem::State& s, const std::vector<std::uint8_t>& kept_pair) {
+  stiff::Mat3 sigma = stiff::Mat3::Zero();
+  const dem::Particles& p = s.particles;
+  for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+    if (!kept_pair[k] || s.pair_forces.overlap[k] <= 0.0) continue;
+    const stiff::Vec3 l = s.cell.H * (p.position[s.pairs.second[k]] + s.pairs.shift[k].cast<double>() -
+                                      p.position[s.pairs.first[k]]);
+    sigma -= s.pair_forces.force[k] * l.transpose();
+  }
+  sigma /= std::abs(s.cell.H.determinant());
+  return stiff::voigt_of_symmetric_part(sigma);
+}
+
+// Stress rate of libdem's force routine (apply_increment, friction `mu_fd`) along the solved
+// increment of column m: central, or one-sided second order.
+Eigen::Matrix<double, 6, 1> stress_rate(const dem::State& base, dem::HertzMindlin law, const stiff::StaticSolveResult& r,
+                                        const stiff::ContactNetwork& net, int m, double h, bool one_sided,
+                                        double mu_fd) {
+  law.friction = mu_fd;
+  // Pairs that are the network's contacts (network_from_state takes touching pairs in order).
+  const stiff::RattlerRemoval rattlers = stiff::remove_rattlers(net);
+  std::vector<std::uint8_t> kept(base.pairs.size(), 0);
+  std::size_t c = 0;
+  for (std::size_t k = 0; k < base.pairs.size(); ++k) {
+    const dem::Particles& p = base.particles;
+    const stiff::Vec3 l = base.cell.H * (p.position[base.pairs.second[k]] + base.pairs.shift[k].cast<double>() -
+                                         p.position[base.pairs.first[k]]);
+    if (p.radius[base.pairs.first[k]] + p.radius[base.pairs.second[k]] - l.norm() > 0) kept[k] = rattlers.active_contact[c++];
+  }
+  EXPECT_EQ(c, net.n_contacts());
+  const int per = r.rotations ? 6 : 3;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(per * static_cast<Eigen::Index>(base.particles.size()));
+  for (std::size_t p = 0; p < base.particles.size(); ++p) {
+    if (r.dofs.translation[p] >= 0) q.segment<3>(per * p) = r.fluctuations.col(m).segment<3>(r.dofs.translation[p]);
+    if (r.rotations && r.dofs.rotation[p] >= 0)
+      q.segment<3>(per * p + 3) = r.fluctuations.col(m).segment<3>(r.dofs.rotation[p]);
+  }
+  auto stress_at = [&](double t) {
+    return kept_stress(stiff_test::increment(base, law, t * q, r.rotations, t * stiff::unit_strain(m)), kept);
+  };
+  if (one_sided) return (-3 * stress_at(0) + 4 * stress_at(h) - stress_at(2 * h)) / (2 * h);
+  return (stress_at(h) - stress_at(-h)) / (2 * h);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Isotropic random packing: 1,000 spheres compressed frictionless to 976 kPa, relaxed at mu = 0.4.
 
@@ -154,6 +205,14 @@ TEST(LibdemPackings, IsotropicRandomPacking) {
   expect_coherent_diagnostics(d);
   EXPECT_LT(isotropy_distance(d.A), 5e-2);
   EXPECT_LT(rel(d.A, c.A), 1e-2);  // measured 2e-3, p/B = 2.2e-3
+  // The tangent of libdem's own force routine: central differences of apply_increment along
+  // each solved increment (mu raised to 10 in the differences, so that no contact slides: frozen
+  // is the elastic tangent), over the contacts the solve keeps.
+  double worst = 0;
+  for (int m = 0; m < 6; ++m)
+    worst = std::max(worst, (stress_rate(e.state(), e.law(), d, net, m, 1e-8, false, 10.0) - d.A.col(m)).norm() / d.A.norm());
+  std::printf("  max_m |A e_m - central FD of apply_increment| / |A| = %.2e\n", worst);
+  EXPECT_LT(worst, 1e-6);
   EXPECT_GT(stiff::major_symmetry_defect(d.A), 1e-7);  // measured 3e-5
   EXPECT_LT(stiff::major_symmetry_defect(d.A), 1e-3);
 }
@@ -236,26 +295,7 @@ TEST(LibdemPackings, NearIsostaticAtLowPressure) {
 // 300 steps of axial compression at a constant strain rate (lateral stresses held),
 // then the scene's relax stage back to the isotropic state: many contacts end on the cap.
 
-// Stress response of libdem's force routine along a solved increment, one-sided second order.
-Eigen::Matrix<double, 6, 1> one_sided_stress_rate(const dem::State& base, const dem::HertzMindlin& law,
-                                                  const stiff::StaticSolveResult& r, int m, double h) {
-  const int per = r.rotations ? 6 : 3;
-  Eigen::VectorXd q = Eigen::VectorXd::Zero(per * static_cast<Eigen::Index>(base.particles.size()));
-  for (std::size_t p = 0; p < base.particles.size(); ++p) {
-    if (r.dofs.translation[p] >= 0) q.segment<3>(per * p) = r.fluctuations.col(m).segment<3>(r.dofs.translation[p]);
-    if (r.rotations && r.dofs.rotation[p] >= 0)
-      q.segment<3>(per * p + 3) = r.fluctuations.col(m).segment<3>(r.dofs.rotation[p]);
-  }
-  auto stress_at = [&](double t) {
-    return stiff::voigt_of_symmetric_part(stiff_test::love_weber_stress(
-        stiff_test::increment(base, law, t * q, r.rotations, t * stiff::unit_strain(m))));
-  };
-  return (-3 * stress_at(0) + 4 * stress_at(h) - stress_at(2 * h)) / (2 * h);
-}
-
-// Unfinished (session 1): the sheared packing does not yet put enough contacts on the cap for
-// the assertions below; enable once it does (see the closing note of issue 3).
-TEST(LibdemPackings, DISABLED_ContactsAtTheCoulombLimit) {
+TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   const double mu = 0.4;
   const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
   const std::string head = full.substr(0, full.find("[[stage]]\nkind = \"relax\""));
@@ -282,16 +322,19 @@ TEST(LibdemPackings, DISABLED_ContactsAtTheCoulombLimit) {
   const dem::State& state = e.state();
   const stiff::ContactNetwork net = stiff::network_from_state(state, e.law());
 
-  // The flagged contacts sit exactly on the cap.
-  std::size_t n_cap = 0;
+  // The flagged contacts sit exactly on the cap; the candidates are those of them kept in the
+  // solve (not on rattlers).
+  const stiff::RattlerRemoval rattlers = stiff::remove_rattlers(net);
+  std::size_t n_cap = 0, n_flagged = 0;
   double worst_cap = 0;
   for (std::size_t c = 0; c < net.n_contacts(); ++c) {
     if (!net.sliding[c]) continue;
-    ++n_cap;
+    ++n_flagged;
+    n_cap += rattlers.active_contact[c];
     worst_cap = std::max(worst_cap, std::abs(net.tangential_force[c].norm() / (mu * net.normal_force[c]) - 1));
   }
-  std::printf("  relaxed: %zu of %zu contacts at the cap (| |f_T| / mu f_N - 1 | <= %.1e)\n", n_cap, net.n_contacts(),
-              worst_cap);
+  std::printf("  relaxed: %zu of %zu contacts at the cap (| |f_T| / mu f_N - 1 | <= %.1e), %zu of them kept\n", n_flagged,
+              net.n_contacts(), worst_cap, n_cap);
   ASSERT_GT(n_cap, net.n_contacts() / 20);  // measured 23 % (with 100/s or 500 steps, 0 to 25 %: when the
                                            // relax stage stops decides it)
   EXPECT_LT(worst_cap, 1e-12);
@@ -318,6 +361,24 @@ TEST(LibdemPackings, DISABLED_ContactsAtTheCoulombLimit) {
     stops += cc.n_stop_sliding;
   }
   EXPECT_GT(stops, 0);
+  expect_coherent_diagnostics(plain);
+  {
+    // The floppy modes of this non-symmetric K: how many the projection of the load on their
+    // right null vectors (the criterion before the tether force was used) would call excited.
+    std::vector<stiff::ContactState> states(net.n_contacts(), stiff::ContactState::sticking);
+    for (std::size_t c = 0; c < net.n_contacts(); ++c)
+      if (net.sliding[c] && rattlers.active_contact[c]) states[c] = stiff::ContactState::sliding;
+    stiff::AssemblyOptions ao;
+    ao.geometric = false;
+    ao.contact_state = states;
+    ao.contact_active = rattlers.active_contact;
+    const auto as = stiff::assemble(net, plain.dofs, ao);
+    int right = 0, tether = 0;
+    for (const auto& m : stiff::find_spin_modes(as.K, as.load, plain.dofs, 1e-4)) right += m.load_projection > 1e-9;
+    for (const auto& m : plain.floppy_modes) tether += m.excited;
+    std::printf("  %zu floppy modes; excited by the right-null-vector projection: %d, by the tether force: %d "
+                "(residual %.1e)\n", plain.floppy_modes.size(), right, tether, plain.residual);
+  }
 
   // --consistent: each column converges to an active set its own increment agrees with.
   const auto t0 = Clock::now();
@@ -349,8 +410,8 @@ TEST(LibdemPackings, DISABLED_ContactsAtTheCoulombLimit) {
       const stiff::Vec3 dl = E * net.branch[c] + u(net.second[c]) - u(net.first[c]);
       const double lambda = stiff::plastic_multiplier_rate(net, c, dl, th(net.first[c]), th(net.second[c]));
       const double scale = net.tangential_stiffness[c] * dl.norm();
-      if (lambda > 1e-10 * scale) ++positive;
-      else if (lambda >= -1e-10 * scale) ++tied;
+      if (lambda > 1e-6 * scale) ++positive;  // libstiff's tie tolerance (static_solve.cpp)
+      else if (lambda >= -1e-6 * scale) ++tied;
     }
     EXPECT_LE(positive, cc.n_sliding_assumed) << m;
     EXPECT_LE(cc.n_sliding_assumed, positive + tied) << m;
@@ -368,7 +429,7 @@ TEST(LibdemPackings, DISABLED_ContactsAtTheCoulombLimit) {
   double worst = 0;
   for (int m = 0; m < 6; ++m) {
     EXPECT_TRUE(rg.consistency[m].converged);
-    worst = std::max(worst, (one_sided_stress_rate(state, e.law(), rg, m, 1e-9) - rg.A.col(m)).norm() / rg.A.norm());
+    worst = std::max(worst, (stress_rate(state, e.law(), rg, net, m, 1e-9, true, mu) - rg.A.col(m)).norm() / rg.A.norm());
   }
   std::printf("  geometric on, consistent: max_m |A e_m - one-sided FD of apply_increment| / |A| = %.2e\n", worst);
   EXPECT_LT(worst, 1e-5);
