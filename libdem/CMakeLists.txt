@@ -8,6 +8,7 @@ add_library(dem
   servo.cpp
   scene.cpp
   stages.cpp
+  triaxial.cpp
   checkpoint.cpp
   history.cpp
   h5_util.cpp

@@ -193,7 +193,8 @@ void validate_scalars(const State& s) {
   if (!std::isfinite(s.time)) throw Error(r("time") + " is " + text(s.time) + ", expected finite");
   for (const auto& [field, v] : {std::pair<const char*, std::int64_t>{"step", s.step},
                                  {"stage_index", s.stage_index},
-                                 {"stage_step", s.stage_step}})
+                                 {"stage_step", s.stage_step},
+                                 {"star_index", s.star_index}})
     if (v < 0) throw Error(r(field) + " is " + std::to_string(v) + ", expected >= 0");
 }
 
@@ -293,6 +294,9 @@ void write_observables_view(hid_t file, const State& s, const Observables& o,
   scalar("gamma_over_phi0", sp.gamma_over_phi0, "1");
   scalar("pressure", sp.pressure, "Pa");
   scalar("q", sp.q, "Pa");
+  scalar("volume_strain", sp.volume_strain, "1");
+  scalar("phi0", sp.phi0, "1");
+  scalar("phi0_overlaps", sp.phi0_overlaps, "1");
 }
 
 // /connectivity/contacts and /contacts: the touching pairs (overlap > 0), in pair-list order.
@@ -408,6 +412,7 @@ void write_restart(hid_t file, const State& s) {
   write_scalar(g, "step", s.step);
   write_scalar(g, "stage_index", s.stage_index);
   write_scalar(g, "stage_step", s.stage_step);
+  write_scalar(g, "star_index", s.star_index);
   h5::write_string_dataset(g, "rng_state", s.rng_state);
 }
 
@@ -577,6 +582,7 @@ State read_restart(hid_t f) {
   s.step = read_int64(f, r("step"));
   s.stage_index = read_int64(f, r("stage_index"));
   s.stage_step = read_int64(f, r("stage_step"));
+  s.star_index = read_int64(f, r("star_index"));
   s.rng_state = h5::read_string_dataset(f, r("rng_state"));
   validate_state(s);
   return s;
@@ -594,6 +600,9 @@ std::optional<StarPoint> read_star_point(hid_t f) {
   one("gamma_over_phi0", H5T_NATIVE_DOUBLE, &sp.gamma_over_phi0);
   one("pressure", H5T_NATIVE_DOUBLE, &sp.pressure);
   one("q", H5T_NATIVE_DOUBLE, &sp.q);
+  one("volume_strain", H5T_NATIVE_DOUBLE, &sp.volume_strain);
+  one("phi0", H5T_NATIVE_DOUBLE, &sp.phi0);
+  one("phi0_overlaps", H5T_NATIVE_DOUBLE, &sp.phi0_overlaps);
   return sp;
 }
 

@@ -12,18 +12,11 @@
 
 namespace dem {
 
-inline constexpr int checkpoint_schema_version = 1;
+inline constexpr int checkpoint_schema_version = 2;  // 2: star_index, elastic energy, inertial number, Phi0 fields
 
 // A bad checkpoint: the message names the file, the field and the value.
 struct CheckpointError : std::runtime_error {
   using std::runtime_error::runtime_error;
-};
-
-struct StarPoint {
-  std::int64_t index = 0;
-  double gamma = 0;            // shear strain from the isotropic state
-  double gamma_over_phi0 = 0;  // gamma / Phi0, Phi0 as given in the scene
-  double pressure = 0, q = 0;  // Pa
 };
 
 struct CheckpointMeta {

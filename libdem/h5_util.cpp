@@ -476,6 +476,8 @@ constexpr ScalarField scalar_fields[] = {
     {"sliding_fraction", "1", &Observables::sliding_fraction},
     {"unbalanced_force_ratio", "1", &Observables::unbalanced_force_ratio},
     {"kinetic_energy", "J", &Observables::kinetic_energy},
+    {"elastic_energy", "J", &Observables::elastic_energy},
+    {"inertial_number", "1", &Observables::inertial_number},
 };
 constexpr CountField count_fields[] = {
     {"n_contacts", &Observables::n_contacts},

@@ -11,7 +11,7 @@
 
 namespace dem {
 
-inline constexpr int history_schema_version = 1;
+inline constexpr int history_schema_version = 2;  // 2: elastic_energy, inertial_number
 
 struct History {
   std::vector<Observables> rows;

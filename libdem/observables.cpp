@@ -38,6 +38,8 @@ std::vector<std::uint8_t> find_rattlers(const State& state, int min_contacts) {
   return rattler;
 }
 
+int rattler_min_contacts(const State& state) { return state.friction > 0 ? 2 : 4; }
+
 Observables measure(const State& state) {
   Observables o;
   o.step = state.step;
@@ -48,7 +50,7 @@ Observables measure(const State& state) {
   const std::size_t n = p.size();
 
   Mat3 sn = Mat3::Zero(), st = Mat3::Zero(), fabric = Mat3::Zero();
-  double sum_contact_force = 0;
+  double sum_contact_force = 0, elastic = 0;
   std::int64_t n_sliding = 0;
   for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
     if (!touching(pf, k)) continue;
@@ -59,6 +61,7 @@ Observables measure(const State& state) {
     st += pf.distance[k] * ft * nrm.transpose();
     fabric += nrm * nrm.transpose();
     sum_contact_force += pf.force[k].norm();
+    elastic += 0.4 * pf.normal_force[k] * pf.overlap[k];  // integral of f_N ~ delta^(3/2)
     if (!state.history.empty() && state.history.sliding[k]) ++n_sliding;
   }
   o.stress_normal = -sn / V;
@@ -85,12 +88,19 @@ Observables measure(const State& state) {
   }
   o.solid_fraction = solid / V;
   o.kinetic_energy = kinetic;
+  o.elastic_energy = elastic;
+  if (n > 0 && o.pressure > 0) {
+    double mass = 0, diameter = 0;
+    for (std::size_t a = 0; a < n; ++a) mass += p.mass[a], diameter += 2.0 * p.radius[a];
+    const double density = mass / solid, rate = state.servo.strain_rate.diagonal().cwiseAbs().maxCoeff();
+    o.inertial_number = rate * diameter / static_cast<double>(n) * std::sqrt(density / o.pressure);
+  }
   if (n > 0) o.coordination = 2.0 * static_cast<double>(o.n_contacts) / static_cast<double>(n);
   if (o.n_contacts > 0 && n > 0)
     o.unbalanced_force_ratio = (sum_net_force / n) / (sum_contact_force / o.n_contacts);
 
   if (!pf.overlap.empty()) {
-    const auto rattler = find_rattlers(state);
+    const auto rattler = find_rattlers(state, rattler_min_contacts(state));
     std::int64_t kept_contacts = 0;
     for (std::size_t k = 0; k < pf.overlap.size(); ++k)
       if (touching(pf, k) && !rattler[state.pairs.first[k]] && !rattler[state.pairs.second[k]])
@@ -100,6 +110,19 @@ Observables measure(const State& state) {
     if (kept > 0) o.coordination_no_rattlers = 2.0 * static_cast<double>(kept_contacts) / kept;
   }
   return o;
+}
+
+double overlap_volume_strain(const State& state) {
+  const PairForces& pf = state.pair_forces;
+  double overlap = 0, diameter = 0;
+  std::int64_t n = 0;
+  for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
+    if (!touching(pf, k)) continue;
+    overlap += pf.overlap[k];
+    diameter += state.particles.radius[state.pairs.first[k]] + state.particles.radius[state.pairs.second[k]];
+    ++n;
+  }
+  return n ? 3.0 * overlap / diameter : 0.0;
 }
 
 }  // namespace dem

@@ -42,6 +42,21 @@ class TableReader {
   std::int64_t integer_or(const std::string& key, std::int64_t fallback, std::int64_t lo, std::int64_t hi) {
     return table_.contains(key) ? integer(key, lo, hi) : fallback;
   }
+  // A non-empty array of numbers in [lo, hi], strictly ascending.
+  std::vector<double> ascending_numbers(const std::string& key, double lo, double hi) {
+    const toml::node* node = find(key);
+    const toml::array* a = node->as_array();
+    if (!a || a->empty()) fail(*node, key, "must be a non-empty array of numbers");
+    std::vector<double> v;
+    for (const toml::node& e : *a) {
+      const auto x = e.value<double>();
+      if (!x) fail(*node, key, "must be a non-empty array of numbers");
+      check_range(e, key, *x, lo, hi, false);
+      if (!v.empty() && !(*x > v.back())) fail(e, key, "must be strictly ascending");
+      v.push_back(*x);
+    }
+    return v;
+  }
   std::string string(const std::string& key) {
     const toml::node* node = find(key);
     const auto v = node->value<std::string>();
@@ -57,6 +72,7 @@ class TableReader {
     return *node->as_table();
   }
   void mark_used(const std::string& key) { used_.insert(key); }
+  const toml::node* node(const std::string& key) const { return table_.get(key); }
   // Every key of the table must have been read.
   void finish() const {
     for (const auto& [key, node] : table_)
@@ -120,6 +136,23 @@ CompressStage read_compress(TableReader& r, bool relax, const CompressStage* pre
   s.pressure_tolerance = r.number_or("pressure_tolerance", s.pressure_tolerance, 0, 1, true);
   s.max_steps = r.integer_or("max_steps", s.max_steps, 1, std::int64_t{1} << 40);
   s.checkpoint = r.string_or("checkpoint", "");
+  return s;
+}
+
+TriaxialStage read_triaxial(TableReader& r, const CompressStage& previous) {
+  TriaxialStage s;
+  s.pressure = r.number_or("pressure", previous.pressure, 0, inf, true);
+  s.friction = r.number("friction", 0, 10);
+  s.strain_per_step = r.number_or("strain_per_step", s.strain_per_step, 0, 1e-3, true);
+  s.lateral_gain = r.number_or("lateral_gain", s.lateral_gain, 0, 1e6, true);
+  s.lateral_rate_factor = r.number_or("lateral_rate_factor", s.lateral_rate_factor, 0, 1e3, true);
+  s.phi0 = r.number("phi0", 0, 1, true);
+  s.star_points = r.ascending_numbers("star_points", 0, 1e3);
+  s.star_unbalanced_force_ratio = r.number_or("star_unbalanced_force_ratio", s.star_unbalanced_force_ratio, 0, 1, true);
+  s.star_stress_tolerance = r.number_or("star_stress_tolerance", s.star_stress_tolerance, 0, 1, true);
+  s.max_steps = r.integer_or("max_steps", s.max_steps, 1, std::int64_t{1} << 40);
+  s.checkpoint = r.string_or("checkpoint", s.checkpoint);
+  if (s.checkpoint.empty()) r.fail(*r.node("checkpoint"), "checkpoint", "must not be empty");
   return s;
 }
 
@@ -198,8 +231,11 @@ Scene parse_scene(const std::string& text, const std::string& path) {
         r.fail(*t.get("kind"), "kind", "needs a compress stage before it");
       previous = read_compress(r, kind == "relax", previous ? &*previous : nullptr);
       scene.stages.emplace_back(*previous);
+    } else if (kind == "triaxial") {
+      if (!previous) r.fail(*t.get("kind"), "kind", "needs a compress stage before it");
+      scene.stages.emplace_back(read_triaxial(r, *previous));
     } else {
-      r.fail(*t.get("kind"), "kind", "is not a stage kind (generate, compress, relax)");
+      r.fail(*t.get("kind"), "kind", "is not a stage kind (generate, compress, relax, triaxial)");
     }
     r.finish();
   }

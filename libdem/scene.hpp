@@ -36,7 +36,26 @@ struct CompressStage {
   std::string checkpoint;                 // label of the checkpoint written at the end ("" none)
 };
 
-using Stage = std::variant<GenerateStage, CompressStage>;
+// Constant-pressure triaxial test from the state before it (the isotropic state, where its
+// strains start): axis 3 compressed by a fixed strain per step, the lateral stresses servoed so
+// that the mean pressure stays `pressure`; at each star point (gamma / Phi0 values) the
+// straining stops, the packing relaxes to a tight equilibrium and a checkpoint is written.
+// The stage ends at the last star point.
+struct TriaxialStage {
+  double pressure = 0;                  // Pa, the mean pressure held
+  double friction = 0;                  // mu during the test
+  double strain_per_step = 1e-6;        // |d eps33| per stiffness time step (FIRE's larger steps strain more)
+  double lateral_gain = 50;             // servo gain on the lateral stresses (see ServoTargets)
+  double lateral_rate_factor = 5;       // cap of the lateral strain rate / the axial one
+  double phi0 = 3.81e-3;                // the paper's Phi0, for gamma / Phi0
+  std::vector<double> star_points;      // gamma / Phi0, ascending
+  double star_unbalanced_force_ratio = 1e-5;
+  double star_stress_tolerance = 1e-3;  // |sigma_aa / target - 1| at a star point
+  std::int64_t max_steps = 10000000;     // steps allowed for the whole stage
+  std::string checkpoint = "star";      // star point k is written as <checkpoint>-<k>
+};
+
+using Stage = std::variant<GenerateStage, CompressStage, TriaxialStage>;
 
 struct Scene {
   std::string path, text;

@@ -1,5 +1,7 @@
 #include "libdem/stages.hpp"
 
+#include "libdem/stage_tools.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -10,9 +12,7 @@ namespace dem {
 
 namespace {
 
-constexpr std::int64_t equilibrium_check_interval = 100;
 constexpr double coarse_pressure_tolerance = 0.02;
-enum CellDrive : std::int64_t { servo_on_stress = 0, hold_cell = 1, ramp_strain = 2 };
 
 double uniform01(std::mt19937_64& rng) {  // portable: the same doubles on every platform
   return static_cast<double>(rng() >> 11) * 0x1.0p-53;
@@ -123,23 +123,6 @@ double stage_progress(const CompressStage& stage, const Observables& o) {
   return 0.5 * reach + 0.5 * settle * reach;
 }
 
-// The affine (Voigt) stiffness between diagonal strains and diagonal stresses of the contact
-// network, C_ab = (1/V) sum K_N r^2 n_a^2 n_b^2. It bounds the relaxed one from above, so a
-// correction based on it undershoots and never overshoots.
-Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law) {
-  const PairForces& pf = state.pair_forces;
-  Mat3 C = Mat3::Zero();
-  for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
-    if (pf.overlap[k] <= 0) continue;
-    const double Ri = state.particles.radius[state.pairs.first[k]], Rj = state.particles.radius[state.pairs.second[k]];
-    const double kr2 = law.normal_stiffness(pf.overlap[k], HertzMindlin::effective_radius(Ri, Rj)) *
-                       pf.distance[k] * pf.distance[k];
-    const Vec3 n2 = pf.normal[k].cwiseProduct(pf.normal[k]);
-    C += kr2 * n2 * n2.transpose();
-  }
-  return C / state.cell.volume();
-}
-
 // Largest relative error of the three diagonal stresses against -pressure.
 double axis_stress_error(const CompressStage& stage, const Observables& o) {
   double worst = 0;
@@ -185,9 +168,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
   servo.stress = Vec3::Constant(-stage.pressure);
   servo.gain = stage.gain;
   servo.dead_band = 0.5 * stage.pressure_tolerance;
-  double mean_diameter = 0;
-  for (double r : state.particles.radius) mean_diameter += 2.0 * r;
-  mean_diameter /= static_cast<double>(state.particles.size());
+  const double diameter = mean_diameter(state.particles);
 
   for (;;) {
     if (state.stage_step > 0 && state.stage_step % equilibrium_check_interval == 0) {
@@ -217,7 +198,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
       // Fast while the packing is a gas; then the inertial number at the target pressure.
       servo.max_strain_rate = p < 0.01 * stage.pressure
           ? gas_rate
-          : std::min(gas_rate, inertial_strain_rate(stage.max_inertial_number, mean_diameter,
+          : std::min(gas_rate, inertial_strain_rate(stage.max_inertial_number, diameter,
                                                     scene.material.density, stage.pressure));
       engine.step(servo);
     } else {
@@ -240,6 +221,26 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
 
 }  // namespace
 
+Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law) {
+  const PairForces& pf = state.pair_forces;
+  Mat3 C = Mat3::Zero();
+  for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
+    if (pf.overlap[k] <= 0) continue;
+    const double Ri = state.particles.radius[state.pairs.first[k]], Rj = state.particles.radius[state.pairs.second[k]];
+    const double kr2 = law.normal_stiffness(pf.overlap[k], HertzMindlin::effective_radius(Ri, Rj)) *
+                       pf.distance[k] * pf.distance[k];
+    const Vec3 n2 = pf.normal[k].cwiseProduct(pf.normal[k]);
+    C += kr2 * n2 * n2.transpose();
+  }
+  return C / state.cell.volume();
+}
+
+double mean_diameter(const Particles& p) {
+  double d = 0;
+  for (double r : p.radius) d += 2.0 * r;
+  return d / static_cast<double>(p.size());
+}
+
 State generate_gas(const Scene& scene) {
   const auto& g = std::get<GenerateStage>(scene.stages.front());
   State state;
@@ -261,6 +262,8 @@ bool run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks) {
     const Stage& stage = scene.stages[static_cast<std::size_t>(state.stage_index)];
     const auto* compress = std::get_if<CompressStage>(&stage);
     if (compress && !run_compress(scene, *compress, engine, hooks)) return false;
+    const auto* triaxial = std::get_if<TriaxialStage>(&stage);
+    if (triaxial && !run_triaxial(scene, *triaxial, engine, hooks)) return false;
     // Counters move on before the stage's checkpoint, so resuming from it starts the next stage.
     ++state.stage_index;
     state.stage_step = 0;

@@ -18,6 +18,9 @@ State generate_gas(const Scene& scene);
 struct RunHooks {
   // A labelled checkpoint at the end of a stage (label from the scene).
   std::function<void(const State&, const std::string& label)> stage_checkpoint;
+  // At each star point of a triaxial stage, labelled <checkpoint>-<index>; star_index has moved
+  // on already, so resuming from it goes to the next star point.
+  std::function<void(const State&, const std::string& label, const StarPoint&)> star_checkpoint;
   // Every scene.checkpoint_interval steps: the restart point.
   std::function<void(const State&)> restart_checkpoint;
   std::function<void(const Observables&)> history_row;

@@ -60,6 +60,7 @@ struct State {
   std::int64_t step = 0;
   std::int64_t stage_index = 0; // which stage of the scene is running
   std::int64_t stage_step = 0;  // steps done in that stage
+  std::int64_t star_index = 0;  // triaxial stage: the next star point to reach
   std::string rng_state;        // std::mt19937_64 state as text (exact)
 };
 

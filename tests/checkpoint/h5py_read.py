@@ -19,7 +19,7 @@ def text(value):
 
 def main(path):
     with h5py.File(path, "r") as f:
-        check(f.attrs["granstiff_schema_version"] == 1, "schema version")
+        check(f.attrs["granstiff_schema_version"] == 2, "schema version")
         check(list(f["h5md"].attrs["version"]) == [1, 1], "/h5md version must be [1,1]")
         check(text(f["h5md/creator"].attrs["name"]) == "granstiff", "creator name")
         check("name" in f["h5md/author"].attrs, "author name")

@@ -54,10 +54,10 @@ bool same_bits(const dem::Observables& a, const dem::Observables& b) {
 }
 
 TEST(HistoryLayout, ObservablesHaveNoNewField) {
-  // 61 eight-byte values: step, time, 5 tensors, 14 other scalars. A new field of
+  // 63 eight-byte values: step, time, 5 tensors, 16 other scalars. A new field of
   // dem::Observables must be added to the field tables in libdem/h5_util.cpp (which checkpoints
   // and histories share) and to docs/checkpoint.md, then this count updated.
-  EXPECT_EQ(sizeof(dem::Observables), 61 * sizeof(double));
+  EXPECT_EQ(sizeof(dem::Observables), 63 * sizeof(double));
 }
 
 TEST_F(HistoryTest, RoundTripIsBitwise) {

@@ -21,3 +21,9 @@ set_tests_properties(cli_simulate_bad_scene PROPERTIES
   PASS_REGULAR_EXPRESSION "granstiff: error: scene .*check_inspect_json.py:[0-9]+")
 add_test(NAME cli_help COMMAND $<TARGET_FILE:granstiff> --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "simulate.*inspect")
+
+# kill -9 at random moments and --resume: star points bitwise as in an uninterrupted run.
+granstiff_test(cli_kill_resume_test kill_resume_test.cpp)
+target_link_libraries(cli_kill_resume_test PRIVATE dem)
+target_include_directories(cli_kill_resume_test PRIVATE ${PROJECT_SOURCE_DIR})
+add_dependencies(cli_kill_resume_test granstiff)

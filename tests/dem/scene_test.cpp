@@ -26,7 +26,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 TEST(Scene, ShippedScenesParse) {
   for (const char* name : {"reference", "quick"}) {
     const Scene s = read_scene(std::string(GRANSTIFF_SOURCE_DIR) + "/data/scenes/" + name + ".toml");
-    EXPECT_EQ(s.stages.size(), 3u);
+    EXPECT_EQ(s.stages.size(), 4u);  // generate, compress, relax, triaxial
     EXPECT_DOUBLE_EQ(s.material.shear_modulus, 29e9);
     EXPECT_DOUBLE_EQ(s.diameter, 2e-4);
     EXPECT_DOUBLE_EQ(std::get<CompressStage>(s.stages[2]).friction, 0.4);

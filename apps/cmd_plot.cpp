@@ -1,0 +1,49 @@
+// granstiff plot RUN_DIR [--out DIR]: the path figures of a triaxial run, drawn by
+// plot_run.py (Debian's matplotlib and h5py, run with the system /usr/bin/python3). The script
+// is copied next to the granstiff binary at build time.
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "apps/commands.hpp"
+
+namespace granstiff {
+
+namespace {
+
+std::string plot_script() {
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe");
+  const std::filesystem::path script = exe.parent_path() / "granstiff_plot_run.py";
+  if (!std::filesystem::exists(script))
+    throw std::runtime_error("plot: the figure script " + script.string() + " is missing (rebuild granstiff)");
+  return script.string();
+}
+
+}  // namespace
+
+void register_plot(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "plot",
+      "Draw a triaxial run's path as PNG files: q, q_N, q_T, k and p against gamma/Phi0 with the star "
+      "points marked, and the inertial number / kinetic-to-elastic energy ratio along it.");
+  struct Options {
+    std::string run, out;
+  };
+  auto opt = std::make_shared<Options>();
+  cmd->add_option("run_dir", opt->run, "Run directory written by `granstiff simulate`")->required();
+  cmd->add_option("--out", opt->out, "Folder for the PNG files (default: the run directory)");
+  cmd->callback([opt] {
+    const std::string python = "/usr/bin/python3", script = plot_script();
+    std::vector<std::string> args = {python, script, opt->run};
+    if (!opt->out.empty()) args.insert(args.end(), {"--out", opt->out});
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(python.c_str(), argv.data());
+    throw std::runtime_error("plot: cannot run " + python + " (install python3-matplotlib and python3-h5py: scripts/setup)");
+  });
+}
+
+}  // namespace granstiff

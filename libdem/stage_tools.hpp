@@ -1,0 +1,27 @@
+#pragma once
+// What the stages share (stages.cpp, triaxial.cpp): how often they check for equilibrium, how
+// they drive the cell between checks, and the affine estimate they correct the cell with.
+#include <cstdint>
+
+#include "libdem/engine.hpp"
+#include "libdem/scene.hpp"
+#include "libdem/stages.hpp"
+
+namespace dem {
+
+inline constexpr std::int64_t equilibrium_check_interval = 100;
+
+// ServoState::mode: how a stage moves the cell until its next check.
+enum CellDrive : std::int64_t { servo_on_stress = 0, hold_cell = 1, ramp_strain = 2, shear_axially = 3 };
+
+// The affine (Voigt) stiffness between diagonal strains and diagonal stresses of the contact
+// network, C_ab = (1/V) sum K_N r^2 n_a^2 n_b^2. It bounds the relaxed one from above, so a
+// correction based on it undershoots and never overshoots.
+Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law);
+
+double mean_diameter(const Particles& p);
+
+// False if the run was stopped by hooks.stop before the stage finished.
+bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks);
+
+}  // namespace dem
