@@ -162,9 +162,12 @@ void Engine::fire_mix() {
   }
 }
 
-void Engine::step(const ServoTargets& servo) {
+void Engine::step(const ServoTargets& servo) { advance(servo_strain_rate(servo, stress_)); }
+
+void Engine::step(const Mat3& velocity_gradient) { advance(velocity_gradient); }
+
+void Engine::advance(const Mat3& D) {
   const double dt = state_.time_step;
-  const Mat3 D = servo_strain_rate(servo, stress_);
   state_.servo.strain_rate = D;
 
   kick(0.5 * dt);

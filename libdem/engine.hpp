@@ -37,6 +37,9 @@ class Engine {
 
   // One step with the cell under `servo`. Rebuilds the pair list when the skin is used up.
   void step(const ServoTargets& servo);
+  // One step with a prescribed cell velocity gradient (1/s, any 3x3: H -> (I + dt L) H), e.g. a
+  // probe's shear. The same step as the servo one; only where L comes from differs.
+  void step(const Mat3& velocity_gradient);
   // Changes mu; a frictionless -> frictional switch allocates spins and history.
   void set_friction(double mu);
   // Forces from the current positions with no motion (a fresh state, or after set_friction).
@@ -52,6 +55,7 @@ class Engine {
 
  private:
   void rebuild_pairs();
+  void advance(const Mat3& velocity_gradient);
   void kick(double half_dt);
   void fire_mix();
   void update_time_step(double k_normal, double k_tangential);
