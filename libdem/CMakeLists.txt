@@ -12,6 +12,7 @@ add_library(dem
   history.cpp
   h5_util.cpp
   simulation.cpp
+  probe.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})

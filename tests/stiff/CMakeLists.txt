@@ -31,3 +31,7 @@ target_link_libraries(stiff_libdem_packings_test PRIVATE stiff_test_support stif
 # Local floppy modes of particles held by two contacts and of sliding contacts.
 granstiff_test(stiff_local_modes_test test_local_modes.cpp)
 target_link_libraries(stiff_local_modes_test PRIVATE stiff_test_support stiff dem)
+
+# DEM probes (libdem/probe.hpp) against the static solve and closed forms.
+granstiff_test(stiff_probe_test test_probe_vs_solve.cpp)
+target_link_libraries(stiff_probe_test PRIVATE stiff_test_support stiff dem)

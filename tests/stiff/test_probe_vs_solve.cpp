@@ -1,0 +1,329 @@
+// DEM probes (libdem/probe.hpp) against the static solve (libstiff) and closed forms: the two
+// methods answer the same question (DESIGN.md "One contact law, two uses"), so on the same state
+// they must agree to the probes' nonlinearity and relaxation error. Measured values are printed;
+// the tolerances are a few times them.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "libdem/probe.hpp"
+#include "libdem/stages.hpp"
+#include "libstiff/network.hpp"
+#include "libstiff/static_solve.hpp"
+#include "libstiff/tensor.hpp"
+#include "libstiff/voigt.hpp"
+#include "tests/dem/small_scene.hpp"
+#include "tests/dem/small_states.hpp"
+#include "tests/stiff/packings.hpp"
+
+namespace {
+
+using stiff::Matrix6;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+constexpr double reference_pressure = 976e3;
+
+double rel(const Matrix6& a, const Matrix6& b) { return stiff::frobenius_norm(a - b) / stiff::frobenius_norm(b); }
+
+// Worst relative difference over the components of `ref` larger than 5% of its largest, and the
+// worst difference over all components relative to that largest.
+struct Difference {
+  double significant = 0, overall = 0;
+};
+Difference difference(const Matrix6& a, const Matrix6& ref) {
+  Difference d;
+  const double scale = ref.cwiseAbs().maxCoeff();
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < 6; ++k) {
+      const double e = std::abs(a(i, k) - ref(i, k));
+      d.overall = std::max(d.overall, e / scale);
+      if (std::abs(ref(i, k)) > 0.05 * scale) d.significant = std::max(d.significant, e / std::abs(ref(i, k)));
+    }
+  return d;
+}
+
+// The static solve (prestress terms on) of `state`: the state a probe started from (after its
+// pre-relaxation), with the engine's law.
+stiff::StaticSolveResult solve(const dem::State& state, const dem::Engine& e,
+                               stiff::ContactMode mode = stiff::ContactMode::frozen,
+                               stiff::Direction direction = stiff::Direction::loading) {
+  stiff::SolveOptions o;
+  o.contacts = mode;
+  o.direction = direction;
+  o.consistent = mode == stiff::ContactMode::sliding;
+  return stiff::static_solve(stiff::network_from_state(state, e.law()), o);
+}
+
+dem::ProbeResult probe(const dem::Engine& e, double strain, double tolerance,
+                       dem::ProbeDirection direction = dem::ProbeDirection::loading, bool subtract = true) {
+  dem::ProbeSettings s;
+  s.strain = strain;
+  s.tolerance = tolerance;
+  s.direction = direction;
+  s.subtract_drift = subtract;
+  s.max_steps = 50000;
+  return dem::run_probes(e, s);
+}
+
+void print_runs(const dem::ProbeResult& r) {
+  std::printf("    steps / final ufr / s per column:");
+  for (const auto& c : r.columns)
+    std::printf(" %s %lld/%.1e/%.2f", dem::probe_column_names[c.column], static_cast<long long>(c.run.steps),
+                c.run.unbalanced_force_ratio, c.run.seconds);
+  std::printf("; zero probe %lld steps %.2f s (%lld contacts slid); total %.2f s\n", static_cast<long long>(r.zero.steps), r.zero.seconds, static_cast<long long>(r.zero.changes.slid),
+              r.seconds);
+}
+
+// The scene of test_libdem_packings.cpp: frictionless compression to p (jammed at ufr 1e-2),
+// then mu and relaxation to `ufr_relax`.
+std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax) {
+  std::string t = dem::small_scene_text(count, pressure, friction, "fire", ufr_relax);
+  const std::string key = "unbalanced_force_ratio = " + std::to_string(ufr_relax);
+  t.replace(t.find(key), key.size(), "unbalanced_force_ratio = " + std::to_string(ufr_compress));
+  return t;
+}
+
+dem::Engine run(const std::string& text) {
+  const auto t0 = Clock::now();
+  const dem::Scene scene = dem::parse_scene(text, "x.toml");
+  dem::Engine engine = dem::make_engine(scene, dem::generate_gas(scene));
+  EXPECT_TRUE(dem::run_scene(scene, engine, {}));
+  std::printf("  packing: %zu spheres, %lld steps, %.1f s\n", engine.state().particles.size(),
+              static_cast<long long>(engine.state().step), since(t0));
+  return engine;
+}
+
+// 1,000 spheres at 976 kPa relaxed at mu = 0.4, then mu raised to 1 (every contact sticks).
+dem::Engine isotropic_packing_mu1() {
+  dem::Engine e = run(scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4));
+  e.set_friction(1.0);
+  e.initialise_forces();
+  return e;
+}
+
+// ---------------------------------------------------------------------------------------------
+
+TEST(ProbeConventions, ColumnsAreLibstiffs) {
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_EQ(dem::probe_unit_strain(m), stiff::unit_strain(m)) << m;
+    EXPECT_EQ(dem::probe_voigt_pairs[m], stiff::voigt_pairs[m]) << m;
+  }
+  dem::Mat3 t;
+  t << 1, 2, 3, 4, 5, 6, 7, 8, 9;
+  EXPECT_EQ(dem::voigt_of(t), stiff::voigt_of_symmetric_part(t));
+  // Loading continues the triaxial path (axis 3 compressed); unloading reverses every column.
+  const double loading[6] = {1, 1, -1, 1, 1, 1};
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_EQ(dem::probe_sign(dem::ProbeDirection::loading, m), loading[m]);
+    EXPECT_EQ(dem::probe_sign(dem::ProbeDirection::unloading, m), -loading[m]);
+  }
+}
+
+TEST(ProbeConventions, RejectsBadSettings) {
+  const dem::Material glass;
+  dem::Engine e(dem::EngineSettings{}, dem::two_spheres(glass, 0.4, 1e-4, 1e-7));
+  dem::ProbeSettings s;
+  s.strain = 0;
+  EXPECT_THROW(dem::run_probes(e, s), std::invalid_argument);
+  s = {};
+  s.max_steps = 10;
+  EXPECT_THROW(dem::run_probes(e, s), std::invalid_argument);
+  EXPECT_THROW(dem::parse_probe_direction("sideways"), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------------
+// FCC lattice under isotropic compression (overlap 2e-3 R): every site is a centre of symmetry,
+// so the response is affine and the static solve's A (prestress terms on) equals the affine one
+// and, without those terms, the closed form. The probes must give it to their nonlinearity
+// (relative overlap change per strain ~ 1/1e-3), with no relaxation at all.
+
+TEST(ProbeLattice, FccProbeIsTheAffineTensor) {
+  const double R = 1e-4, d = 2 * R * (1 - 1e-3);
+  const auto law = stiff_test::glass(1.0);
+  dem::State s = stiff_test::fcc_lattice(3, d, R, law);
+  const dem::Material glass;
+  for (std::size_t a = 0; a < s.particles.size(); ++a) {
+    s.particles.mass[a] = glass.density * 4.0 / 3.0 * M_PI * R * R * R;
+    s.particles.inertia[a] = 0.4 * s.particles.mass[a] * R * R;
+  }
+  dem::EngineSettings settings;
+  settings.skin = 0.1 * 2 * R;
+  dem::Engine e(settings, s);
+  e.initialise_forces();
+
+  const auto net = stiff::network_from_state(e.state(), e.law());
+  stiff::SolveOptions o;
+  const auto with = stiff::static_solve(net, o);
+  o.geometric = false;
+  const auto without = stiff::static_solve(net, o);
+  const double K_N = net.normal_stiffness[0], K_T = net.tangential_stiffness[0];
+  Matrix6 closed = Matrix6::Zero();
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) closed(i, j) = i == j ? std::sqrt(2.0) * (K_N + K_T) / d : (K_N - K_T) / (std::sqrt(2.0) * d);
+    closed(i + 3, i + 3) = (K_N + K_T) / (std::sqrt(2.0) * d);
+  }
+  ASSERT_LT(rel(without.A, closed), 1e-8);
+  ASSERT_LT(rel(with.A, with.A_affine), 1e-8);
+
+  double previous = 0;
+  for (double h : {1e-5, 1e-6, 1e-7}) {
+    const auto r = probe(e, h, 1e-9);
+    const double err = rel(r.A, with.A), err_closed = rel(r.A, closed);
+    std::printf("  FCC h = %.0e: |A_probe - A_solve| / |A_solve| = %.2e (vs closed form without prestress %.2e), "
+                "major-symmetry defect %.1e, drift %.1e\n",
+                h, err, err_closed, stiff::major_symmetry_defect(r.A), rel(r.A_raw, r.A));
+    print_runs(r);
+    EXPECT_TRUE(r.converged);
+    for (const auto& c : r.columns) {
+      EXPECT_EQ(c.run.steps, c.run.strain_steps) << "an affine response needs no relaxation";
+      EXPECT_EQ(c.run.changes.opened + c.run.changes.closed + c.run.changes.started_sliding, 0);
+    }
+    EXPECT_LT(err, 3e-4 * h / 1e-6 + 1e-6);  // measured 1.0e-3, 1.0e-4, 1.0e-5: linear in h
+    EXPECT_LT(err_closed, 5e-3);              // the prestress terms, ~ p / K ~ 1e-3
+    if (previous > 0) EXPECT_LT(err, 0.3 * previous);
+    previous = err;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// A random packing made here: mu = 1 probes (every contact sticks) against the frozen static
+// solve of the same state (prestress terms on: the probes measure the Cauchy stress change of a
+// deforming cell, which is what those terms are). Convergence with the probe size.
+
+TEST(ProbeVsSolve, MuOneProbesMatchTheFrozenSolve) {
+  const dem::Engine e = isotropic_packing_mu1();
+  stiff::StaticSolveResult s;
+  std::int64_t prerelaxation_steps = -1;
+  for (double h : {1e-5, 1e-6, 1e-7}) {
+    const auto r = probe(e, h, 1e-7);
+    if (prerelaxation_steps < 0) {  // every probe starts from the same pre-relaxed state
+      prerelaxation_steps = r.prerelaxation.steps;
+      const auto t0 = Clock::now();
+      s = solve(r.start, e);
+      std::printf("  pre-relaxation: %lld steps to ufr %.1e (from %.1e), |d sigma| %.3g Pa\n",
+                  static_cast<long long>(r.prerelaxation.steps), r.prerelaxation.unbalanced_force_ratio,
+                  dem::unbalanced_force_ratio(e.state()), r.prerelaxation.stress_change.norm());
+      std::printf("  static solve (frozen, geometric on): %.2f s, B %.4e Pa, G %.4e Pa, ufr %.1e\n", since(t0),
+                  stiff::bulk_modulus(s.A), stiff::shear_modulus(s.A), s.unbalanced_force_ratio);
+      std::printf("  probe size | |A_p - A_s|/|A_s| | worst significant component | worst / max|A| | defect | drift\n");
+    }
+    EXPECT_EQ(r.prerelaxation.steps, prerelaxation_steps);
+    const Difference d = difference(r.A, s.A);
+    std::printf("  %.0e | %.2e | %.2e | %.2e | %.1e | %.1e\n", h, rel(r.A, s.A), d.significant, d.overall,
+                stiff::major_symmetry_defect(r.A), rel(r.A_raw, r.A));
+    print_runs(r);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(d.significant, 1e-2) << h;
+    EXPECT_LT(d.overall, 1e-2) << h;
+  }
+}
+
+// The zero-increment probe matters: from a state that is not in equilibrium (every particle
+// moved by a random 1/100 of the mean overlap), the stress drifts while the packing relaxes by
+// as much as the probe's own increment. Subtracted, the probes still give the solve's A; not
+// subtracted, they are far off.
+
+TEST(ProbeVsSolve, ZeroIncrementProbeRemovesTheDrift) {
+  dem::Engine e = isotropic_packing_mu1();
+  const auto s = solve(e.state(), e);
+  double mean_overlap = 0;
+  int n = 0;
+  for (double ov : e.state().pair_forces.overlap)
+    if (ov > 0) mean_overlap += ov, ++n;
+  mean_overlap /= n;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  dem::State& st = e.mutable_state();
+  const dem::Mat3 H_inv = st.cell.H.inverse();
+  for (auto& x : st.particles.position) x += H_inv * (1e-2 * mean_overlap * dem::Vec3(u(rng), u(rng), u(rng)));
+  e.initialise_forces();
+  const double ufr0 = dem::unbalanced_force_ratio(e.state());
+
+  // Probed as given (no pre-relaxation), so that the whole relaxation is drift.
+  dem::ProbeSettings ps;
+  ps.strain = 1e-6;
+  ps.tolerance = 1e-7;
+  ps.prerelax_factor = 0;
+  const auto r = dem::run_probes(e, ps);
+  print_runs(r);
+  const Difference with = difference(r.A, s.A), without = difference(r.A_raw, s.A);
+  double drift = 0;
+  for (const auto& c : r.columns) drift = std::max(drift, c.drift.norm() / (c.stress_change - c.drift).norm());
+  std::printf("  perturbed state: ufr %.1e; max |drift| / |probe increment| %.2f; worst component vs solve: "
+              "subtracted %.2e, not subtracted %.2e (%.2e over max|A|)\n",
+              ufr0, drift, with.significant, without.significant, without.overall);
+  EXPECT_GT(drift, 0.1);
+  EXPECT_LT(with.significant, 2e-2);
+  EXPECT_GT(without.overall, 5 * with.overall);
+  EXPECT_GT(without.overall, 5e-2);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A star point on a triaxial path: 500 spheres jammed at 976 kPa, mu = 0.4, axis 3 compressed at
+// a constant rate with the lateral stresses held, then relaxed at fixed cell (the probes'
+// pre-relaxation). The contacts that slid along the path are at the cap. Unloading probes
+// (mu = 0.4) reverse the path, those contacts stick, and A is nearly major-symmetric, close to
+// the frozen solve; loading probes keep many of them sliding and major symmetry is lost.
+
+TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
+  const double mu = 0.4;
+  const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
+  dem::Engine e = run(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
+  e.set_friction(mu);
+  e.initialise_forces();
+  dem::ServoTargets axial;
+  axial.stress_controlled = {true, true, false};
+  axial.stress = dem::Vec3::Constant(-reference_pressure);
+  axial.strain_rate = dem::Vec3(0, 0, -200.0);
+  for (int k = 0; k < 1000; ++k) e.step(axial);
+  std::printf("  triaxial path: eps33 = %.2e, sigma33 / sigma11 = %.3f\n", e.state().strain(2, 2),
+              e.stress()(2, 2) / e.stress()(0, 0));
+
+  const auto un = probe(e, 1e-6, 1e-7, dem::ProbeDirection::unloading);
+  const auto lo = probe(e, 1e-6, 1e-7, dem::ProbeDirection::loading);
+  EXPECT_EQ(un.prerelaxation.steps, lo.prerelaxation.steps);
+  std::printf("  pre-relaxation: %lld steps to ufr %.1e (from %.1e), %lld contacts slid in it\n",
+              static_cast<long long>(un.prerelaxation.steps), un.prerelaxation.unbalanced_force_ratio,
+              dem::unbalanced_force_ratio(e.state()), static_cast<long long>(un.prerelaxation.changes.slid));
+  const auto frozen = solve(un.start, e);
+  const auto sliding = solve(un.start, e, stiff::ContactMode::sliding, stiff::Direction::loading);
+  std::printf("  %lld of %lld contacts sliding at the start\n", static_cast<long long>(un.n_sliding),
+              static_cast<long long>(un.n_contacts));
+  for (const auto* r : {&un, &lo}) {
+    const bool unloading = r == &un;
+    std::printf("  %s: major-symmetry defect %.2e; |A - A_frozen|/|A_frozen| %.2e, |A - A_sliding,consistent| %.2e\n",
+                unloading ? "unloading" : "loading", stiff::major_symmetry_defect(r->A), rel(r->A, frozen.A),
+                rel(r->A, sliding.A));
+    print_runs(*r);
+    std::printf("    slid / started / stopped / opened / closed per column:");
+    for (const auto& c : r->columns)
+      std::printf(" %lld/%lld/%lld/%lld/%lld", static_cast<long long>(c.run.changes.slid),
+                  static_cast<long long>(c.run.changes.started_sliding), static_cast<long long>(c.run.changes.stopped_sliding),
+                  static_cast<long long>(c.run.changes.opened), static_cast<long long>(c.run.changes.closed));
+    std::printf("\n");
+  }
+  std::printf("  static solve major-symmetry defects: frozen %.2e, sliding consistent %.2e\n",
+              stiff::major_symmetry_defect(frozen.A), stiff::major_symmetry_defect(sliding.A));
+  ASSERT_GT(un.n_sliding, un.n_contacts / 50);  // measured 67 of 1291 within 1e-6 of the cap
+  // Measured (h = 1e-6): defect unloading 6.1e-2, loading 1.45e-1; unloading 6.3e-2 from the frozen
+  // solve. Not closer: contacts just inside the cone (within ~|d f_T| / |f_T| ~ 1e-3 of the cap)
+  // reach it in either direction; the smaller probe below shows how this shrinks.
+  EXPECT_LT(stiff::major_symmetry_defect(un.A), 0.1);
+  EXPECT_LT(rel(un.A, frozen.A), 0.1);
+  EXPECT_GT(stiff::major_symmetry_defect(lo.A), 2 * stiff::major_symmetry_defect(un.A));
+  const auto un7 = probe(e, 1e-7, 1e-8, dem::ProbeDirection::unloading);
+  const auto lo7 = probe(e, 1e-7, 1e-8, dem::ProbeDirection::loading);
+  std::printf("  h = 1e-7 (tolerance 1e-8): defect unloading %.2e, loading %.2e; unloading vs frozen %.2e\n",
+              stiff::major_symmetry_defect(un7.A), stiff::major_symmetry_defect(lo7.A), rel(un7.A, frozen.A));
+  std::printf("    slid per column, unloading / loading:");
+  for (int m = 0; m < 6; ++m)
+    std::printf(" %lld/%lld", static_cast<long long>(un7.columns[m].run.changes.slid),
+                static_cast<long long>(lo7.columns[m].run.changes.slid));
+  std::printf("\n");
+}
+
+}  // namespace
