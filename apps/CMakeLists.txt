@@ -3,6 +3,8 @@ add_executable(granstiff
   cmd_simulate.cpp
   cmd_inspect.cpp
   cmd_solve.cpp
+  cmd_probe.cpp
+  tensor_summary.cpp
   progress.cpp
 )
 target_link_libraries(granstiff PRIVATE stiff dem CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "apps/commands.hpp"
+#include "apps/tensor_summary.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/report.hpp"
 #include "libstiff/static_solve.hpp"
@@ -31,19 +32,8 @@ void print_summary(const stiff::StaticSolveResult& r, const nlohmann::json& j, c
               r.rotations ? " (translations and rotations)" : " (translations only)");
   std::printf("  p = %.4g kPa, sliding contacts %zu, unbalanced force ratio %.2e\n", r.pressure / 1e3, r.n_sliding,
               r.unbalanced_force_ratio);
-  std::printf("  A (Mandel: 11 22 33 23 13 12, sqrt2 on shear rows/columns), GPa:\n");
-  const stiff::Matrix6 m = stiff::to_mandel(r.A);
-  for (int i = 0; i < 6; ++i) {
-    std::printf("   ");
-    for (int k = 0; k < 6; ++k) std::printf(" %10.5f", m(i, k) / 1e9);
-    std::printf("\n");
-  }
-  const auto& ti = j["ti_constants"];
-  std::printf("  closest transversely isotropic (axis 3, %d constants), GPa: A1111 %.5f A3333 %.5f A1122 %.5f "
-              "A1133 %.5f A3311 %.5f A2323 %.5f A1212 %.5f\n",
-              j["ti_n_constants"].get<int>(), ti["A1111"].get<double>() / 1e9, ti["A3333"].get<double>() / 1e9,
-              ti["A1122"].get<double>() / 1e9, ti["A1133"].get<double>() / 1e9, ti["A3311"].get<double>() / 1e9,
-              ti["A2323"].get<double>() / 1e9, ti["A1212"].get<double>() / 1e9);
+  print_mandel(r.A);
+  print_ti_constants(j);
   std::printf("  distance from it %.3e; major symmetry defect %.3e (affine %.3e)\n", j["ti_distance"].get<double>(),
               j["major_symmetry_defect"].get<double>(), j["major_symmetry_defect_affine"].get<double>());
   const auto& iso = j["isotropic"];

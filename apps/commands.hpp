@@ -6,4 +6,5 @@ namespace granstiff {
 void register_simulate(CLI::App& app);
 void register_inspect(CLI::App& app);
 void register_solve(CLI::App& app);  // apps/cmd_solve.cpp (libstiff)
+void register_probe(CLI::App& app);  // apps/cmd_probe.cpp (libdem probes, libstiff report)
 }  // namespace granstiff

@@ -7,12 +7,13 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "granstiff: measures the incremental stiffness tensor A_ijkl of stressed granular packings.\n"
-      "simulate a scene (DEM) -> checkpoints; inspect a checkpoint; solve its contact network."};
+      "simulate a scene (DEM) -> checkpoints; inspect a checkpoint; solve its contact network; probe it by DEM."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(GRANSTIFF_VERSION_STRING));
   granstiff::register_simulate(app);
   granstiff::register_inspect(app);
   granstiff::register_solve(app);
+  granstiff::register_probe(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

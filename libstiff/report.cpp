@@ -53,6 +53,29 @@ json ti_json(const TransverseIsotropy& ti) {
 
 }  // namespace
 
+json tensor_report_json(const Matrix6& A) {
+  json j;
+  j["A"] = tensor_json(A);
+  j["A_mandel"] = matrix_json(to_mandel(A));
+  j["mandel_convention"] =
+      "rows/columns 11,22,33,23,13,12; sqrt(2) on each shear row and column (M_IJ = w_I w_J A_(I)(J), "
+      "w = 1,1,1,sqrt2,sqrt2,sqrt2): Frobenius norms equal those of the 81 components";
+  const double defect = major_symmetry_defect(A);
+  j["major_symmetry_defect"] = defect;
+  // Five constants when A has major symmetry (to round-off), six otherwise.
+  const bool major = defect < 1e-10;
+  const TransverseIsotropy ti = closest_transversely_isotropic(A, major);
+  j["ti_constants"] = ti_json(ti);
+  j["ti_n_constants"] = major ? 5 : 6;
+  j["ti_distance"] = ti.distance;
+  const EngineeringConstants e = engineering_constants(ti.closest);
+  j["engineering_constants"] = {{"E_h", e.E_h},     {"E_v", e.E_v},     {"nu_hh", e.nu_hh}, {"nu_hv", e.nu_hv},
+                                {"nu_vh", e.nu_vh}, {"G_vh", e.G_vh},   {"G_hh", e.G_hh},
+                                {"of", "the closest transversely isotropic tensor"}};
+  j["isotropic"] = {{"bulk_modulus", bulk_modulus(A)}, {"shear_modulus", shear_modulus(A)}};
+  return j;
+}
+
 json report_json(const StaticSolveResult& r, const std::string& source, double read_seconds) {
   json j;
   j["source"] = source;
@@ -62,34 +85,16 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
                   {"geometric", r.options.geometric},
                   {"consistent", r.options.consistent},
                   {"solver", to_string(r.options.backend)}};
-  j["A"] = tensor_json(r.A);
-  j["A_mandel"] = matrix_json(to_mandel(r.A));
+  j.update(tensor_report_json(r.A));
   j["A_affine"] = tensor_json(r.A_affine);
   j["A_affine_mandel"] = matrix_json(to_mandel(r.A_affine));
-  j["mandel_convention"] =
-      "rows/columns 11,22,33,23,13,12; sqrt(2) on each shear row and column (M_IJ = w_I w_J A_(I)(J), "
-      "w = 1,1,1,sqrt2,sqrt2,sqrt2): Frobenius norms equal those of the 81 components";
-  const double defect = major_symmetry_defect(r.A);
-  j["major_symmetry_defect"] = defect;
   j["major_symmetry_defect_affine"] = major_symmetry_defect(r.A_affine);
-  // Five constants when A has major symmetry (to round-off), six otherwise.
-  const bool major = defect < 1e-10;
-  const TransverseIsotropy ti = closest_transversely_isotropic(r.A, major);
-  j["ti_constants"] = ti_json(ti);
-  j["ti_n_constants"] = major ? 5 : 6;
-  j["ti_distance"] = ti.distance;
   const TransverseIsotropy ti_aff = closest_transversely_isotropic(r.A_affine, major_symmetry_defect(r.A_affine) < 1e-10);
   j["ti_constants_affine"] = ti_json(ti_aff);
   j["ti_distance_affine"] = ti_aff.distance;
-  const EngineeringConstants e = engineering_constants(ti.closest);
-  j["engineering_constants"] = {{"E_h", e.E_h},     {"E_v", e.E_v},     {"nu_hh", e.nu_hh}, {"nu_hv", e.nu_hv},
-                                {"nu_vh", e.nu_vh}, {"G_vh", e.G_vh},   {"G_hh", e.G_hh},
-                                {"of", "the closest transversely isotropic tensor"}};
-  j["isotropic"] = {{"bulk_modulus", bulk_modulus(r.A)},
-                    {"shear_modulus", shear_modulus(r.A)},
-                    {"bulk_modulus_affine", bulk_modulus(r.A_affine)},
-                    {"shear_modulus_affine", shear_modulus(r.A_affine)},
-                    {"bulk_modulus_reuss_bound", r.bulk_reuss}};
+  j["isotropic"]["bulk_modulus_affine"] = bulk_modulus(r.A_affine);
+  j["isotropic"]["shear_modulus_affine"] = shear_modulus(r.A_affine);
+  j["isotropic"]["bulk_modulus_reuss_bound"] = r.bulk_reuss;
   j["stress"] = matrix_json(r.stress);
   j["pressure"] = r.pressure;
   j["n_particles"] = r.n_particles;
@@ -164,17 +169,24 @@ std::vector<double> row_major(const Eigen::MatrixXd& m) {
 }  // namespace
 
 void write_report_h5(const std::string& path, const StaticSolveResult& r, const nlohmann::json& report) {
+  write_tensors_h5(path, {{"A", r.A}, {"A_affine", r.A_affine}}, report);
+}
+
+void write_tensors_h5(const std::string& path, const std::vector<std::pair<std::string, Matrix6>>& tensors,
+                      const nlohmann::json& report) {
   const std::string tmp = path + ".tmp";
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   if (file < 0) throw std::runtime_error(path + ": cannot create the file (--out)");
   try {
-    const Tensor4 A = to_tensor(r.A), Aa = to_tensor(r.A_affine);
-    write_dataset(file, "A", A.data(), {3, 3, 3, 3}, path);
-    write_dataset(file, "A_affine", Aa.data(), {3, 3, 3, 3}, path);
-    const auto m = row_major(to_mandel(r.A)), ma = row_major(to_mandel(r.A_affine));
-    write_dataset(file, "A_mandel", m.data(), {6, 6}, path);
-    write_dataset(file, "A_affine_mandel", ma.data(), {6, 6}, path);
+    for (const auto& [name, a] : tensors) {
+      const Tensor4 t = to_tensor(a);
+      write_dataset(file, name.c_str(), t.data(), {3, 3, 3, 3}, path);
+    }
+    for (const auto& [name, a] : tensors) {
+      const auto m = row_major(to_mandel(a));
+      write_dataset(file, (name + "_mandel").c_str(), m.data(), {6, 6}, path);
+    }
     const std::string text = report.dump();
     const hid_t type = H5Tcopy(H5T_C_S1);
     H5Tset_size(type, text.size() + 1);

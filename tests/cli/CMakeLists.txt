@@ -21,3 +21,11 @@ set_tests_properties(cli_simulate_bad_scene PROPERTIES
   PASS_REGULAR_EXPRESSION "granstiff: error: scene .*check_inspect_json.py:[0-9]+")
 add_test(NAME cli_help COMMAND $<TARGET_FILE:granstiff> --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "simulate.*inspect")
+
+# granstiff probe on the tiny checkpoint: the JSON report has the solve report's tensor keys.
+add_test(NAME cli_probe_json
+         COMMAND /usr/bin/python3 -c "import json,subprocess,sys; j=json.loads(subprocess.run(sys.argv[1:],check=True,capture_output=True,text=True).stdout); assert len(j['columns'])==6 and j['columns'][2]['increment']<0 and len(j['A_mandel'])==6 and 'ti_constants' in j and j['options']['mu']==1.0, j.keys()"
+                 $<TARGET_FILE:granstiff> probe ${tiny_out}/isotropic.h5 --mu 1 --strain 1e-6 --tolerance 1e-5 --json --threads 1)
+set_tests_properties(cli_probe_json PROPERTIES FIXTURES_REQUIRED cli_tiny TIMEOUT 300)
+add_test(NAME cli_probe_missing_file COMMAND $<TARGET_FILE:granstiff> probe /nonexistent/x.h5)
+set_tests_properties(cli_probe_missing_file PROPERTIES WILL_FAIL TRUE)
