@@ -27,3 +27,10 @@ granstiff_test(cli_kill_resume_test kill_resume_test.cpp)
 target_link_libraries(cli_kill_resume_test PRIVATE dem)
 target_include_directories(cli_kill_resume_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(cli_kill_resume_test granstiff)
+# granstiff probe on the tiny checkpoint: the JSON report has the solve report's tensor keys.
+add_test(NAME cli_probe_json
+         COMMAND /usr/bin/python3 -c "import json,subprocess,sys; j=json.loads(subprocess.run(sys.argv[1:],check=True,capture_output=True,text=True).stdout); assert len(j['columns'])==6 and j['columns'][2]['increment']<0 and len(j['A_mandel'])==6 and 'ti_constants' in j and j['options']['mu']==1.0, j.keys()"
+                 $<TARGET_FILE:granstiff> probe ${tiny_out}/isotropic.h5 --mu 1 --strain 1e-6 --tolerance 1e-5 --json --threads 1)
+set_tests_properties(cli_probe_json PROPERTIES FIXTURES_REQUIRED cli_tiny TIMEOUT 300)
+add_test(NAME cli_probe_missing_file COMMAND $<TARGET_FILE:granstiff> probe /nonexistent/x.h5)
+set_tests_properties(cli_probe_missing_file PROPERTIES WILL_FAIL TRUE)
