@@ -37,6 +37,14 @@ void register_simulate(CLI::App& app) {
     const std::string dir = options.resume ? opt->resume : opt->out;
     const dem::SimulationResult r = dem::simulate(scene, dir, options);
     bar.finish();
+    for (const auto& st : r.stages) {
+      std::printf("  stage %-9s %8lld steps %8.1f s", st.kind.c_str(), static_cast<long long>(st.steps), st.seconds);
+      if (st.kind == "triaxial")
+        std::printf("  (straining %lld steps %.1f s; relaxing at star points %lld steps %.1f s)",
+                    static_cast<long long>(st.shear_steps), st.shear_seconds,
+                    static_cast<long long>(st.steps - st.shear_steps), st.seconds - st.shear_seconds);
+      std::printf("\n");
+    }
     const dem::Observables& o = r.final;
     std::printf("scene %s: %lld steps in %.1f s (%d threads)\n", scene.name.c_str(),
                 static_cast<long long>(r.steps), r.seconds, omp_get_max_threads());

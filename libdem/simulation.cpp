@@ -108,6 +108,7 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
     save_restart(state);
   };
   hooks.progress = options.progress;
+  hooks.stage_report = [&](const StageReport& r) { result.stages.push_back(r); };
   if (options.stop_at_step >= 0)
     hooks.stop = [&](const State& state) { return state.step >= options.stop_at_step; };
   result.finished = run_scene(scene, engine, hooks);

@@ -6,6 +6,7 @@
 
 #include "libdem/checkpoint.hpp"
 #include "libdem/scene.hpp"
+#include "libdem/stages.hpp"
 
 namespace dem {
 
@@ -21,6 +22,7 @@ struct SimulationResult {
   bool finished = false;  // false: stopped at stop_at_step; resume to continue
   double seconds = 0;
   std::int64_t steps = 0;  // steps taken by this run (not counting those before a resume)
+  std::vector<StageReport> stages;  // this run's stages, in order
 };
 
 SimulationResult simulate(const Scene& scene, const std::string& out_dir, const SimulationOptions& options);

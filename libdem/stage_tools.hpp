@@ -22,6 +22,7 @@ Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law);
 double mean_diameter(const Particles& p);
 
 // False if the run was stopped by hooks.stop before the stage finished.
-bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks);
+bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks,
+                  StageReport& report);
 
 }  // namespace dem

@@ -3,6 +3,7 @@
 #include "libdem/stage_tools.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -261,9 +262,18 @@ bool run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks) {
   while (state.stage_index < static_cast<std::int64_t>(scene.stages.size())) {
     const Stage& stage = scene.stages[static_cast<std::size_t>(state.stage_index)];
     const auto* compress = std::get_if<CompressStage>(&stage);
-    if (compress && !run_compress(scene, *compress, engine, hooks)) return false;
     const auto* triaxial = std::get_if<TriaxialStage>(&stage);
-    if (triaxial && !run_triaxial(scene, *triaxial, engine, hooks)) return false;
+    StageReport report;
+    report.kind = compress ? (compress->relax ? "relax" : "compress") : triaxial ? "triaxial" : "generate";
+    const auto start = std::chrono::steady_clock::now();
+    const std::int64_t first_step = state.step;
+    const bool done = compress ? run_compress(scene, *compress, engine, hooks)
+                      : triaxial ? run_triaxial(scene, *triaxial, engine, hooks, report)
+                                 : true;
+    report.steps = state.step - first_step;
+    report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (hooks.stage_report && report.steps > 0) hooks.stage_report(report);
+    if (!done) return false;
     // Counters move on before the stage's checkpoint, so resuming from it starts the next stage.
     ++state.stage_index;
     state.stage_step = 0;

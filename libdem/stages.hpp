@@ -15,6 +15,15 @@ namespace dem {
 // addition in a cubic cell), at rest, with the pair list built and stage_index = 1.
 State generate_gas(const Scene& scene);
 
+// Where a stage's time went (this run's part of it, when resumed), for the run's summary.
+struct StageReport {
+  std::string kind;
+  std::int64_t steps = 0;
+  double seconds = 0;
+  std::int64_t shear_steps = 0;  // triaxial: steps straining axially (the rest relax at star points)
+  double shear_seconds = 0;
+};
+
 struct RunHooks {
   // A labelled checkpoint at the end of a stage (label from the scene).
   std::function<void(const State&, const std::string& label)> stage_checkpoint;
@@ -26,6 +35,8 @@ struct RunHooks {
   std::function<void(const Observables&)> history_row;
   // Progress in [0, 1] over the whole scene, with a one-line status.
   std::function<void(double fraction, const std::string& status)> progress;
+  // At the end of each stage (also of a stage cut short by `stop`).
+  std::function<void(const StageReport&)> stage_report;
   // Asked after every step; true stops the run there (run_scene then returns false).
   std::function<bool(const State&)> stop;
 };

@@ -9,6 +9,7 @@
 //  - at a star point (gamma / Phi0 reached): eps33 is held and, as in the compress stage, the
 //    lateral axes are servoed, held still while the packing relaxes, or ramped by the affine
 //    estimate, until the unbalanced force ratio and the lateral stress errors are both tight.
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -73,7 +74,8 @@ StarPoint star_point(const TriaxialStage& stage, const State& state, const Obser
 
 }  // namespace
 
-bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks) {
+bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks,
+                  StageReport& report) {
   State& state = engine.mutable_state();
   const auto n_star = static_cast<std::int64_t>(stage.star_points.size());
   if (state.stage_step == 0) {
@@ -132,9 +134,13 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
     }
 
     switch (state.servo.mode) {
-      case shear_axially:
+      case shear_axially: {
+        const auto t0 = std::chrono::steady_clock::now();
         engine.step(lateral_servo(stage, state, engine.stress(), axial_rate(stage, state)));
+        ++report.shear_steps;
+        report.shear_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         break;
+      }
       case servo_on_stress: {
         ServoTargets t = lateral_servo(stage, state, engine.stress(), 0.0);
         t.dead_band = 0.5 * stage.star_stress_tolerance;
