@@ -43,10 +43,13 @@ nlohmann::json inspect_json(const dem::Checkpoint& c) {
   j["volume_strain"] = o.volume_strain;
   j["shear_strain"] = o.shear_strain;
   j["fabric"] = matrix_json(o.fabric);
+  j["elastic_energy"] = o.elastic_energy;
+  j["inertial_number"] = o.inertial_number;
   if (c.meta.star_point) {
     const auto& s = *c.meta.star_point;
     j["star_point"] = {{"index", s.index}, {"gamma", s.gamma}, {"gamma_over_phi0", s.gamma_over_phi0},
-                       {"pressure", s.pressure}, {"q", s.q}};
+                       {"pressure", s.pressure}, {"q", s.q}, {"volume_strain", s.volume_strain},
+                       {"phi0", s.phi0}, {"phi0_overlaps", s.phi0_overlaps}};
   }
   j["creator_version"] = c.creator_version;
   j["git_hash"] = c.git_hash;

@@ -34,3 +34,21 @@ add_test(NAME cli_probe_json
 set_tests_properties(cli_probe_json PROPERTIES FIXTURES_REQUIRED cli_tiny TIMEOUT 300)
 add_test(NAME cli_probe_missing_file COMMAND $<TARGET_FILE:granstiff> probe /nonexistent/x.h5)
 set_tests_properties(cli_probe_missing_file PROPERTIES WILL_FAIL TRUE)
+
+# The tiny triaxial scene: star-point checkpoints, inspected and plotted.
+set(tiny_triaxial_out ${PROJECT_BINARY_DIR}/test-scratch/cli-tiny-triaxial)
+add_test(NAME cli_simulate_tiny_triaxial
+         COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
+                 $<TARGET_FILE:granstiff> simulate ${CMAKE_CURRENT_SOURCE_DIR}/tiny_triaxial.toml --out ${tiny_triaxial_out})
+set_tests_properties(cli_simulate_tiny_triaxial PROPERTIES FIXTURES_SETUP cli_tiny_triaxial TIMEOUT 300)
+add_test(NAME cli_inspect_star_json
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_star_json.py
+                 $<TARGET_FILE:granstiff> ${tiny_triaxial_out}/star-1.h5 1)
+set_tests_properties(cli_inspect_star_json PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)
+add_test(NAME cli_plot_run
+         COMMAND ${CMAKE_COMMAND} -E env PLOT_OUT=${tiny_triaxial_out}/plots /bin/sh -c
+                 "rm -rf \"$PLOT_OUT\" && \"$0\" plot \"$1\" --out \"$PLOT_OUT\" && for f in path_q path_k path_p path_quasistatic; do test -s \"$PLOT_OUT/$f.png\" || exit 1; done"
+                 $<TARGET_FILE:granstiff> ${tiny_triaxial_out})
+set_tests_properties(cli_plot_run PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)
+add_test(NAME cli_plot_not_a_run COMMAND $<TARGET_FILE:granstiff> plot ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(cli_plot_not_a_run PROPERTIES PASS_REGULAR_EXPRESSION "granstiff plot: error: history .*history.h5")
