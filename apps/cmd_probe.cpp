@@ -19,6 +19,7 @@
 #include "libdem/scene.hpp"
 #include "libdem/stages.hpp"
 #include "libstiff/network.hpp"
+#include "libstiff/probe_sets.hpp"
 #include "libstiff/report.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
@@ -148,6 +149,19 @@ void print_summary(const dem::ProbeResult& r, const json& j, const std::string& 
     for (const auto& row : c["relative_difference_per_component"]) {
       std::printf("   ");
       for (const auto& x : row) std::printf(" %10.2e", x.get<double>());
+      std::printf("\n");
+    }
+    if (c.contains("on_probe_sliding_sets")) {
+      const auto& ps = c["on_probe_sliding_sets"];
+      std::printf("  vs the solve on each column's own probe sliding set: |A_probe - A_solve|/|A_solve| = %.3e, worst "
+                  "component %.3e (%.2f s)\n  per column: contacts sliding probe / consistent solve, difference "
+                  "(consistent solve's):\n   ",
+                  ps["relative_difference"].get<double>(), ps["worst_significant_component"].get<double>(),
+                  ps["seconds"].get<double>());
+      for (const auto& col : ps["columns"])
+        std::printf(" %s %zu/%d %.1e (%.1e)", col["column"].get<std::string>().c_str(), col["n_sliding_probe"].get<std::size_t>(),
+                    col["n_sliding_consistent_solve"].get<int>(), col["relative_difference"].get<double>(),
+                    col["relative_difference_consistent_solve"].get<double>());
       std::printf("\n");
     }
   }
@@ -304,6 +318,26 @@ void register_probe(CLI::App& app) {
                            {"relative_difference_per_component", rel},
                            {"seconds", since(ts)}};
       A_solve = sr.A;
+      if (o.contacts == stiff::ContactMode::sliding && s.direction == dem::ProbeDirection::loading) {
+        // The same comparison with the contact states the probes saw: column m solved with
+        // exactly the contacts probe column m flagged sliding (one factorisation per column).
+        const auto tp = Clock::now();
+        const stiff::ProbeSetSolve ps =
+            stiff::solve_on_probe_sliding_sets(stiff::network_from_state(r.start, engine.law()), r, o);
+        const Comparison same = compare(r.A, ps.A);
+        json columns = json::array();
+        for (int m = 0; m < 6; ++m)
+          columns.push_back({{"column", dem::probe_column_names[m]},
+                             {"n_sliding_probe", ps.n_sliding[m]},
+                             {"n_sliding_consistent_solve", sr.consistency[m].n_sliding_assumed},
+                             {"relative_difference", (ps.A.col(m) - r.A.col(m)).norm() / r.A.col(m).norm()},
+                             {"relative_difference_consistent_solve", (sr.A.col(m) - r.A.col(m)).norm() / r.A.col(m).norm()}});
+        j["static_solve"]["on_probe_sliding_sets"] = {{"A_mandel", stiff::tensor_report_json(ps.A)["A_mandel"]},
+                                                      {"relative_difference", same.frobenius},
+                                                      {"worst_significant_component", same.worst_significant},
+                                                      {"columns", columns},
+                                                      {"seconds", since(tp)}};
+      }
     }
     j["warnings"] = warnings;
     j["timings"] = {{"read", read_seconds}, {"probes", probe_seconds - r.zero.seconds}, {"zero_probe", r.zero.seconds},

@@ -84,6 +84,7 @@ void finish(const State& before, const Mat3& stress0, const Engine& engine, std:
   slid.erase(std::unique(slid.begin(), slid.end()), slid.end());
   r.stress_change = engine.stress() - stress0;
   r.changes = contact_changes(before, engine.state(), slid);
+  r.slid_pairs = slid;
   r.seconds = since(t0);
 }
 

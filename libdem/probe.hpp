@@ -85,6 +85,7 @@ struct ProbeRun {
   double seconds = 0;                // wall time
   Mat3 stress_change = Mat3::Zero(); // sigma_end - sigma_start (Love–Weber, all contacts), Pa
   ContactChanges changes;
+  std::vector<std::uint64_t> slid_pairs;  // pair_key of every pair flagged sliding at some step, sorted
 };
 
 struct ProbeColumn {

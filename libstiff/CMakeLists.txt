@@ -18,6 +18,7 @@ add_library(stiff
   tensor.cpp
   transverse_isotropy.cpp
   static_solve.cpp
+  probe_sets.cpp
   report.cpp
 )
 target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})

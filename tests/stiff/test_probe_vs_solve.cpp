@@ -12,6 +12,7 @@
 #include "libdem/probe.hpp"
 #include "libdem/stages.hpp"
 #include "libstiff/network.hpp"
+#include "libstiff/probe_sets.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
 #include "libstiff/voigt.hpp"
@@ -324,6 +325,50 @@ TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
     std::printf(" %lld/%lld", static_cast<long long>(un7.columns[m].run.changes.slid),
                 static_cast<long long>(lo7.columns[m].run.changes.slid));
   std::printf("\n");
+}
+
+// Loading at mu = 0.4 from a state with contacts on the cap: each probe column against the
+// static solve (sliding, loading) that assumes exactly the contacts the probe column saw slide.
+// With the same contact states the two methods must agree (the issue asks 5%); with the
+// solve's own consistent active set they differ by the contacts just inside the cone that the
+// finite probe pushes onto it, which the printout counts.
+TEST(ProbeVsSolve, SlidingLoadingMatchesTheSolveOnTheProbesSlidingSet) {
+  const double mu = 0.4;
+  const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
+  dem::Engine e = run(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
+  e.set_friction(mu);
+  e.initialise_forces();
+  dem::ServoTargets axial;
+  axial.stress_controlled = {true, true, false};
+  axial.stress = dem::Vec3::Constant(-reference_pressure);
+  axial.strain_rate = dem::Vec3(0, 0, -200.0);
+  for (int k = 0; k < 1000; ++k) e.step(axial);
+
+  const auto lo = probe(e, 1e-7, 1e-8, dem::ProbeDirection::loading);
+  const stiff::ContactNetwork base = stiff::network_from_state(lo.start, e.law());
+  const auto consistent = solve(lo.start, e, stiff::ContactMode::sliding, stiff::Direction::loading);
+  const stiff::ProbeSetSolve sets = stiff::solve_on_probe_sliding_sets(base, lo, {});
+  const Matrix6& same_set = sets.A;
+  double worst_column = 0;
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_TRUE(sets.defined[m]);
+    // Every pair that slid is a contact of the start state, unless it closed during the probe.
+    EXPECT_LE(sets.n_sliding[m], lo.columns[m].run.slid_pairs.size());
+    EXPECT_GE(sets.n_sliding[m] + static_cast<std::size_t>(lo.columns[m].run.changes.closed), lo.columns[m].run.slid_pairs.size());
+    const double d = (same_set.col(m) - lo.A.col(m)).norm() / lo.A.col(m).norm();
+    worst_column = std::max(worst_column, d);
+    std::printf("  column %s: probe slid %zu contacts (consistent solve: %d); |A e_m| differs by %.2e "
+                "(consistent set: %.2e)\n",
+                dem::probe_column_names[m], sets.n_sliding[m], consistent.consistency[m].n_sliding_assumed, d,
+                (consistent.A.col(m) - lo.A.col(m)).norm() / lo.A.col(m).norm());
+  }
+  const Difference d = difference(lo.A, same_set);
+  std::printf("  probe vs solve on the probe's sliding sets: whole %.2e, worst significant component %.2e; "
+              "vs the consistent solve: whole %.2e\n",
+              rel(lo.A, same_set), d.significant, rel(lo.A, consistent.A));
+  EXPECT_GT(lo.n_sliding, lo.n_contacts / 50);
+  EXPECT_LT(rel(lo.A, same_set), 0.05);
+  EXPECT_LT(worst_column, 0.05);
 }
 
 }  // namespace
