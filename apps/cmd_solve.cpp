@@ -1,5 +1,7 @@
 // granstiff solve CHECKPOINT --contacts frozen|sliding --direction loading|unloading
-//                 [--geometric on|off] [--consistent] [--solver auto|cholmod|umfpack|eigen] [--json] [--out FILE.h5]
+//                 [--geometric on|off] [--consistent] [--solver auto|cholmod|umfpack|eigen|iterative|cg|bicgstab|gmres]
+//                 [--tolerance T] [--max-iterations N] [--preconditioner auto|jacobi|block-jacobi|ichol|ilut]
+//                 [--json] [--out FILE.h5]
 // The static solve of a checkpoint's contact network (libstiff, docs/stiffness.md).
 #include <chrono>
 #include <cstdio>
@@ -19,6 +21,9 @@ namespace {
 
 struct SolveArgs {
   std::string checkpoint, contacts = "frozen", direction = "loading", geometric = "on", solver = "auto", out;
+  std::string preconditioner = "auto";
+  double tolerance = 1e-8;
+  int max_iterations = 0;
   bool consistent = false, json = false;
 };
 
@@ -54,6 +59,11 @@ void print_summary(const stiff::StaticSolveResult& r, const nlohmann::json& j, c
   std::printf("  solver %s, %s, ordering %s, rcond %.2e, residual %.2e, backward error %.2e\n",
               r.solver.backend.c_str(), r.solver.method.c_str(), r.solver.ordering.c_str(), r.solver.rcond, r.residual,
               r.solver.residual);
+  if (stiff::is_iterative(r.options.backend))
+    std::printf("  iterative: preconditioner %s, tolerance %.1e, relative residual %.2e, iterations %d (max over "
+                "columns, cap %d)%s\n",
+                r.solver.preconditioner.c_str(), r.solver.tolerance, r.solver.relative_residual, r.solver.iterations,
+                r.solver.max_iterations, r.solver.converged ? "" : ", NOT CONVERGED");
   std::printf("  floppy spin modes %zu (tethered)%s%s\n", r.floppy_modes.size(),
               r.singular ? "; K singular beyond them: tethered globally" : "",
               r.defined ? "" : "; THE LOAD EXCITES FLOPPY MODES: A IS NOT DETERMINED");
@@ -91,8 +101,18 @@ void register_solve(CLI::App& app) {
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_flag("--consistent", a->consistent, "iterate each strain column's slip states until they agree "
                                                "with the solved increment");
-  cmd->add_option("--solver", a->solver, "auto (CHOLMOD if K is symmetric, else UMFPACK), cholmod, umfpack, eigen")
-      ->check(CLI::IsMember({"auto", "cholmod", "umfpack", "eigen"}));
+  cmd->add_option("--solver", a->solver,
+                  "auto (CHOLMOD if K is symmetric, else UMFPACK), cholmod, umfpack, eigen; iterative (cg if K is "
+                  "symmetric, else bicgstab), cg, bicgstab, gmres")
+      ->check(CLI::IsMember({"auto", "cholmod", "umfpack", "eigen", "iterative", "cg", "bicgstab", "gmres"}));
+  cmd->add_option("--tolerance", a->tolerance,
+                  "iterative solvers: relative residual ||K x - b|| / ||b|| per strain column (default 1e-8)")
+      ->check(CLI::Range(1e-16, 0.5));
+  cmd->add_option("--max-iterations", a->max_iterations, "iterative solvers: cap per strain column (0: 2 x unknowns)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--preconditioner", a->preconditioner,
+                  "iterative solvers: auto (block-jacobi for cg, ilut otherwise), jacobi, block-jacobi, ichol, ilut")
+      ->check(CLI::IsMember({"auto", "jacobi", "block-jacobi", "ichol", "ilut"}));
   cmd->add_flag("--json", a->json, "Print one JSON object (documented in docs/stiffness.md)");
   cmd->add_option("--out", a->out, "Also store the tensors and the report in this HDF5 file");
   cmd->callback([a] {
@@ -102,6 +122,9 @@ void register_solve(CLI::App& app) {
     o.geometric = a->geometric == "on";
     o.consistent = a->consistent;
     o.backend = stiff::parse_backend(a->solver);
+    o.iterative.tolerance = a->tolerance;
+    o.iterative.max_iterations = a->max_iterations;
+    o.iterative.preconditioner = stiff::parse_preconditioner(a->preconditioner);
     const auto t0 = std::chrono::steady_clock::now();
     const stiff::ContactNetwork net = stiff::read_network(a->checkpoint);
     const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

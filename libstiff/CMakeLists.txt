@@ -15,6 +15,7 @@ add_library(stiff
   rattlers.cpp
   floppy.cpp
   solvers.cpp
+  iterative.cpp
   tensor.cpp
   transverse_isotropy.cpp
   static_solve.cpp

@@ -125,7 +125,7 @@ void tether_spin_modes(SparseMatrix& K, const DofMap& dofs, std::vector<FloppyMo
 }
 
 void measure_mode_excitation(std::vector<FloppyMode>& modes, const DofMap& dofs, const Eigen::MatrixXd& x,
-                             const Eigen::MatrixXd& load, double length) {
+                             const Eigen::MatrixXd& load, double length, const Eigen::MatrixXd* tethered_residual) {
   double load_scale = 0;
   for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
     for (std::int32_t first : {dofs.translation[p], dofs.rotation[p]})
@@ -137,12 +137,18 @@ void measure_mode_excitation(std::vector<FloppyMode>& modes, const DofMap& dofs,
     const Block b = block_of(dofs, static_cast<std::size_t>(m.particle), length);
     const Eigen::VectorXd v = scaled_mode(m, b, length);
     m.load_projection = 0;
+    double uncertainty = 0;
+    const double scale = load_scale > 0 ? load_scale : 1.0;
     for (int c = 0; c < x.cols(); ++c) {
-      double vx = 0;  // v . x in scaled unknowns (x / w)
-      for (std::size_t a = 0; a < b.index.size(); ++a) vx += v[a] * x(b.index[a], c) / b.w[a];
-      m.load_projection = std::max(m.load_projection, m.tether * std::abs(vx) / (load_scale > 0 ? load_scale : 1.0));
+      double vx = 0, vr = 0;  // v . x in scaled unknowns (x / w); v . r
+      for (std::size_t a = 0; a < b.index.size(); ++a) {
+        vx += v[a] * x(b.index[a], c) / b.w[a];
+        if (tethered_residual) vr += v[a] * (*tethered_residual)(b.index[a], c);
+      }
+      m.load_projection = std::max(m.load_projection, m.tether * std::abs(vx) / scale);
+      uncertainty = std::max(uncertainty, 2 * std::abs(vr) / scale);
     }
-    m.excited = !(m.load_projection <= 1e-9);
+    m.excited = !(m.load_projection <= 1e-9 + uncertainty);
   }
 }
 

@@ -43,7 +43,11 @@ void tether_spin_modes(SparseMatrix& K, const DofMap& dofs, std::vector<FloppyMo
 // x also solves the untethered system. (For a non-symmetric K the projection of the load on the
 // right null vector v, which find_spin_modes reports, is not the solvability condition: that is
 // the left null vector's.)
+// `tethered_residual` (scaled units, as the solver saw the system: (K + tethers) x - load), when
+// the solve was inexact: a mode is excited only when its tether's force exceeds the uncertainty
+// |v . r| that the residual puts on it (for a symmetric K exactly the error of that force).
 void measure_mode_excitation(std::vector<FloppyMode>& modes, const DofMap& dofs, const Eigen::MatrixXd& x,
-                             const Eigen::MatrixXd& load, double length);
+                             const Eigen::MatrixXd& load, double length,
+                             const Eigen::MatrixXd* tethered_residual = nullptr);
 
 }  // namespace stiff

@@ -62,6 +62,10 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
                   {"geometric", r.options.geometric},
                   {"consistent", r.options.consistent},
                   {"solver", to_string(r.options.backend)}};
+  if (is_iterative(r.options.backend))
+    j["options"].update({{"tolerance", r.options.iterative.tolerance},
+                         {"max_iterations", r.options.iterative.max_iterations},
+                         {"preconditioner", to_string(r.options.iterative.preconditioner)}});
   j["A"] = tensor_json(r.A);
   j["A_mandel"] = matrix_json(to_mandel(r.A));
   j["A_affine"] = tensor_json(r.A_affine);
@@ -122,6 +126,14 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
                  {"backward_error", number(r.solver.residual)},
                  {"factor_nonzeros", r.solver.factor_nonzeros},
                  {"flops", r.solver.flops}};
+  if (is_iterative(r.options.backend))
+    j["solver"].update({{"preconditioner", r.solver.preconditioner},
+                        {"tolerance", number(r.solver.tolerance)},
+                        {"relative_residual", number(r.solver.relative_residual)},
+                        {"iterations", r.solver.iterations},
+                        {"column_iterations", r.solver.column_iterations},
+                        {"max_iterations", r.solver.max_iterations},
+                        {"converged", r.solver.converged}});
   json cons = json::array();
   for (int m = 0; m < 6; ++m) {
     const auto& c = r.consistency[m];

@@ -225,7 +225,12 @@ Backend parse_backend(const std::string& name) {
   if (name == "cholmod") return Backend::cholmod;
   if (name == "umfpack") return Backend::umfpack;
   if (name == "eigen") return Backend::eigen;
-  throw std::invalid_argument("solver: unknown backend '" + name + "' (cholmod, umfpack, eigen or auto)");
+  if (name == "iterative") return Backend::iterative;
+  if (name == "cg") return Backend::cg;
+  if (name == "bicgstab") return Backend::bicgstab;
+  if (name == "gmres") return Backend::gmres;
+  throw std::invalid_argument("solver: unknown backend '" + name +
+                              "' (cholmod, umfpack, eigen, iterative, cg, bicgstab, gmres or auto)");
 }
 
 std::string to_string(Backend b) {
@@ -234,6 +239,34 @@ std::string to_string(Backend b) {
     case Backend::cholmod: return "cholmod";
     case Backend::umfpack: return "umfpack";
     case Backend::eigen: return "eigen";
+    case Backend::iterative: return "iterative";
+    case Backend::cg: return "cg";
+    case Backend::bicgstab: return "bicgstab";
+    case Backend::gmres: return "gmres";
+  }
+  return "?";
+}
+
+bool is_iterative(Backend b) {
+  return b == Backend::iterative || b == Backend::cg || b == Backend::bicgstab || b == Backend::gmres;
+}
+
+Preconditioner parse_preconditioner(const std::string& name) {
+  if (name == "auto" || name == "automatic") return Preconditioner::automatic;
+  if (name == "jacobi") return Preconditioner::jacobi;
+  if (name == "block-jacobi") return Preconditioner::block_jacobi;
+  if (name == "ichol") return Preconditioner::incomplete_cholesky;
+  if (name == "ilut") return Preconditioner::incomplete_lut;
+  throw std::invalid_argument("preconditioner: unknown value '" + name + "' (auto, jacobi, block-jacobi, ichol, ilut)");
+}
+
+std::string to_string(Preconditioner p) {
+  switch (p) {
+    case Preconditioner::automatic: return "auto";
+    case Preconditioner::jacobi: return "jacobi";
+    case Preconditioner::block_jacobi: return "block-jacobi";
+    case Preconditioner::incomplete_cholesky: return "ichol";
+    case Preconditioner::incomplete_lut: return "ilut";
   }
   return "?";
 }
@@ -257,7 +290,8 @@ double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eig
   return worst;
 }
 
-Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric) {
+Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
+               const IterativeOptions& iterative) {
   if (K.rows() == 0) {
     Solution empty;
     empty.x = Eigen::MatrixXd::Zero(0, B.cols());
@@ -266,13 +300,17 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
     return empty;
   }
   if (backend == Backend::automatic) backend = symmetric ? Backend::cholmod : Backend::umfpack;
-  if (backend == Backend::cholmod && !symmetric)
-    throw std::invalid_argument("solver: cholmod needs a symmetric K, and this one is not (prestress or sliding "
-                                "terms); use --solver umfpack or eigen");
+  if (backend == Backend::iterative) backend = symmetric ? Backend::cg : Backend::bicgstab;
+  if ((backend == Backend::cholmod || backend == Backend::cg) && !symmetric)
+    throw std::invalid_argument("solver: " + to_string(backend) + " needs a symmetric K, and this one is not "
+                                "(prestress or sliding terms); use --solver umfpack, eigen or iterative (bicgstab)");
   Solution s;
   switch (backend) {
     case Backend::cholmod: s = solve_cholmod(K, B); break;
     case Backend::umfpack: s = solve_umfpack(K, B); break;
+    case Backend::cg:
+    case Backend::bicgstab:
+    case Backend::gmres: s = solve_iterative(K, B, backend, iterative); break;
     default:
       s = symmetric ? solve_eigen<Eigen::SimplicialLDLT<SparseMatrix, Eigen::Upper>>(K, B, "simplicial LDL^T")
                     : solve_eigen<Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>>>(K, B, "supernodal LU");

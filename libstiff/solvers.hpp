@@ -1,17 +1,45 @@
 #pragma once
-// Sparse direct solves of K X = B with several right-hand sides on one factorisation.
-// CHOLMOD (symmetric positive definite), UMFPACK (general), and Eigen's SimplicialLDLT /
-// SparseLU as an independent cross-check. Every solve reports what it cost and how good it is.
+// Solves of K X = B with several right-hand sides. Direct, on one factorisation: CHOLMOD
+// (symmetric positive definite), UMFPACK (general), and Eigen's SimplicialLDLT / SparseLU as an
+// independent cross-check. Iterative, to a relative tolerance (iterative.cpp): preconditioned
+// conjugate gradients (symmetric K), BiCGSTAB and restarted GMRES (any K). Every solve reports
+// what it cost and how good it is.
 #include <Eigen/Dense>
 #include <string>
+#include <vector>
 
 #include "libstiff/assembly.hpp"
 
 namespace stiff {
 
-enum class Backend { automatic, cholmod, umfpack, eigen };
+// `iterative` is cg for a symmetric K, bicgstab otherwise (as `automatic` picks a direct one).
+enum class Backend { automatic, cholmod, umfpack, eigen, iterative, cg, bicgstab, gmres };
 Backend parse_backend(const std::string& name);  // throws std::invalid_argument naming the value
 std::string to_string(Backend b);
+bool is_iterative(Backend b);
+
+// Preconditioners of the iterative backends. `automatic` is block Jacobi (a particle's 6x6 block)
+// for all three: on the packings measured (bench/README.md) it beat point Jacobi, incomplete
+// Cholesky and incomplete LUT in total time (ILUT's set-up alone costs more than a direct solve).
+enum class Preconditioner { automatic, jacobi, block_jacobi, incomplete_cholesky, incomplete_lut };
+Preconditioner parse_preconditioner(const std::string& name);
+std::string to_string(Preconditioner p);
+
+struct IterativeOptions {
+  double tolerance = 1e-8;   // per column, ||K x - b||_2 / ||b||_2
+  int max_iterations = 0;    // per column; 0: 2 n (Eigen's default)
+  Preconditioner preconditioner = Preconditioner::automatic;
+  // Block Jacobi: the first unknown of each diagonal block (increasing; a block ends where the
+  // next starts). Empty: blocks of 3 unknowns.
+  std::vector<int> block_starts;
+  // Eigen's OpenMP threads for the sparse products during the solve (restored afterwards). One by
+  // default: with other work on the cores, spinning OpenMP barriers made CG 40x slower (1,000
+  // spheres, 2 cores, load 7), and one thread is as fast as two at these sizes when idle.
+  int threads = 1;
+  int gmres_restart = 50;
+  double ilut_drop_tolerance = 1e-4;  // incomplete LUT: drop entries below this (relative to the row)
+  int ilut_fill_factor = 10;          // keep at most this many times the row's non-zeros
+};
 
 struct SolverReport {
   std::string backend;     // "cholmod", "umfpack", "eigen"
@@ -24,6 +52,14 @@ struct SolverReport {
   double analyse_seconds = 0, factorise_seconds = 0, solve_seconds = 0;
   double factor_nonzeros = 0;
   double flops = 0;        // factorisation flop count where the backend reports it
+  // Iterative backends (direct ones leave these at their defaults).
+  std::string preconditioner;
+  double tolerance = std::nan("");          // asked for
+  double relative_residual = std::nan("");  // achieved: max over columns ||K x - b||_2 / ||b||_2
+  int iterations = 0;                       // max over columns
+  std::vector<int> column_iterations;
+  bool converged = true;                    // every column reached the tolerance within the cap
+  int max_iterations = 0;                   // the cap used
 };
 
 struct Solution {
@@ -34,7 +70,13 @@ struct Solution {
 // `symmetric` says K equals its transpose (CHOLMOD and Eigen's LDL^T read its upper triangle).
 // Backend::automatic is CHOLMOD when symmetric, UMFPACK otherwise. Asking CHOLMOD for a
 // non-symmetric K throws std::invalid_argument.
-Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric);
+// Iterative backends use `iterative`; asking cg for a non-symmetric K throws the same way.
+Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
+               const IterativeOptions& iterative = {});
+
+// The iterative backends (iterative.cpp); `backend` is cg, bicgstab or gmres.
+Solution solve_iterative(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
+                         const IterativeOptions& options);
 
 // Normwise backward error of each column, the largest (see SolverReport::residual).
 double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eigen::MatrixXd& B);

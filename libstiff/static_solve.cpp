@@ -1,6 +1,7 @@
 #include "libstiff/static_solve.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -37,6 +38,8 @@ struct ColumnsSolved {
   bool singular = false;
   double tether = 0;
   double residual = 0;  // max over columns ||K x - L|| / ||L|| of the untethered K
+  double solver_residual = 0;  // the same of the tethered system: what an iterative solve leaves
+  bool converged = true;       // the iterative solver reached its tolerance
   std::vector<std::string> warnings;
 };
 
@@ -67,6 +70,19 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
 
   t0 = Clock::now();
   const SparseMatrix& K = out.assembly.K;
+  const bool iterative = is_iterative(opt.backend);
+  if (iterative) {
+    // A strain column whose load cancels to round-off (a lattice that relaxes affinely by symmetry)
+    // is zero: an iteration to a relative residual would chase that noise along the floppy modes
+    // for ever, where a direct solve returns noise / K, i.e. nothing. The scale is the load
+    // before the contacts' contributions cancel: sqrt(sum_c (K_N |l|)^2).
+    double gross = 0;
+    for (std::size_t c = 0; c < net.n_contacts(); ++c)
+      if (rattlers.active_contact[c]) gross += std::pow(net.normal_stiffness[c] * net.branch[c].norm(), 2);
+    gross = std::sqrt(gross);
+    for (int m = 0; m < out.assembly.load.cols(); ++m)
+      if (out.assembly.load.col(m).norm() <= 1e-13 * gross) out.assembly.load.col(m).setZero();
+  }
   const Eigen::MatrixXd& L = out.assembly.load;
   // Rotations are measured in lengths (R_mean theta) for the floppy-mode search and the
   // factorisation, so that K's entries share one unit: otherwise the pivots differ by (R/1 m)^2
@@ -89,7 +105,14 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
     for (int c = 0; c < K_solve.outerSize(); ++c)
       for (SparseMatrix::InnerIterator it(K_solve, c); it; ++it) it.valueRef() *= D[it.row()] * D[c];
   const Eigen::MatrixXd L_scaled = D.asDiagonal() * L;
-  Solution s = solve(K_solve, L_scaled, opt.backend, symmetric);
+  // Block Jacobi works on each particle's unknowns together.
+  IterativeOptions iopt = opt.iterative;
+  if (iopt.block_starts.empty())
+    for (std::size_t p = 0; p < dofs.translation.size(); ++p) {
+      const std::int32_t first = dofs.translation[p] >= 0 ? dofs.translation[p] : dofs.rotation[p];
+      if (first >= 0) iopt.block_starts.push_back(first);
+    }
+  Solution s = solve(K_solve, L_scaled, opt.backend, symmetric, iopt);
   auto numerically_singular = [](const SolverReport& r) {
     return r.failed || (std::isfinite(r.rcond) && r.rcond < singular_rcond) || !std::isfinite(r.residual);
   };
@@ -105,7 +128,7 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
                                                  sci(s.report.rcond) + ")");
     // A symmetric K that CHOLMOD refuses may be indefinite but regular (prestress can make a
     // network unstable): LU answers that; a truly singular one is tethered below.
-    if (s.report.backend != "umfpack") {
+    if (s.report.backend != "umfpack" && !iterative) {
       Solution lu = solve(K_solve, L_scaled, Backend::umfpack, false);
       add_times(lu.report);
       if (!numerically_singular(lu.report)) {
@@ -121,16 +144,28 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
       SparseMatrix I(K_solve.rows(), K_solve.cols());
       I.setIdentity();
       const SparseMatrix K_tethered = K_solve + out.tether * I;
-      s = solve(K_tethered, L_scaled, Backend::umfpack, false);
+      // An iterative backend stays iterative: the tether is what makes its system regular.
+      s = iterative ? solve(K_tethered, L_scaled, opt.backend, symmetric, iopt)
+                    : solve(K_tethered, L_scaled, Backend::umfpack, false);
       add_times(s.report);
       out.singular = true;
       out.warnings.push_back("K is singular beyond the local spin modes (collective floppy modes): solved with a "
                              "tether of " + sci(out.tether) + " N/m on every unknown");
     }
   }
+  if (iterative && !s.report.converged)
+    out.warnings.push_back("the iterative solver (" + s.report.backend + ", " + s.report.preconditioner +
+                           ") did not reach the tolerance " + sci(s.report.tolerance) + " within " +
+                           std::to_string(s.report.max_iterations) + " iterations (relative residual " +
+                           sci(s.report.relative_residual) + "): A is not determined to that tolerance");
   out.report = s.report;
   out.X = D.asDiagonal() * s.x;
-  if (!out.modes.empty()) measure_mode_excitation(out.modes, dofs, out.X, L, mean_radius);
+  // An inexact solve leaves a residual r on the tethered system; the force a tether carries is
+  // then uncertain by |v . r| (exactly that for a symmetric K), which must not read as excitation.
+  Eigen::MatrixXd tethered_residual;
+  if (iterative) tethered_residual = K_solve * s.x - L_scaled;
+  if (!out.modes.empty())
+    measure_mode_excitation(out.modes, dofs, out.X, L, mean_radius, iterative ? &tethered_residual : nullptr);
   // The answer is that of the untethered network only if the load lies in K's range.
   const Eigen::MatrixXd r = K * out.X - L;
   for (int c = 0; c < L.cols(); ++c) {
@@ -140,6 +175,14 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
     else if (rn > 0) out.residual = std::max(out.residual, rn / (K.norm() * out.X.col(c).norm()));
   }
   if (!std::isfinite(out.residual)) out.residual = INFINITY;
+  // The part of that residual the solver itself leaves (the tethered system's, in the same
+  // units): an iterative solve to a loose tolerance is not an excited floppy mode.
+  if (iterative && s.x.allFinite()) {
+    const Eigen::MatrixXd r_solver = D.cwiseInverse().asDiagonal() * tethered_residual;
+    for (int c = 0; c < L.cols(); ++c)
+      if (L.col(c).norm() > 0) out.solver_residual = std::max(out.solver_residual, r_solver.col(c).norm() / L.col(c).norm());
+  }
+  out.converged = !iterative || s.report.converged;
   return out;
 }
 
@@ -290,6 +333,8 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   R.singular = solved.singular;
   R.global_tether = solved.tether;
   R.residual = solved.residual;
+  double solver_residual = solved.solver_residual;
+  bool converged = solved.converged;
   R.solver = solved.report;
   R.dofs = dofs;
   R.fluctuations = -solved.X;
@@ -320,6 +365,10 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         R.fluctuations.col(m) = q;
         R.timings.tensor += seconds_since(t0);
         R.residual = std::max(R.residual, again.residual);
+        solver_residual = std::max(solver_residual, again.solver_residual);
+        converged = converged && again.converged;
+        for (const auto& w : again.warnings)
+          if (std::find(R.warnings.begin(), R.warnings.end(), w) == R.warnings.end()) R.warnings.push_back(w);
         R.consistency[m] = cc;
         if (violators.empty()) {
           converged = true;
@@ -336,8 +385,9 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
 
   for (const FloppyMode& f : R.floppy_modes)
     if (f.excited) R.defined = false;
-  if (R.residual > excitation_residual) R.defined = false;
-  if (!R.defined)
+  if (!converged) R.defined = false;
+  if (R.residual > excitation_residual + 10 * solver_residual) R.defined = false;
+  if (!R.defined && converged)
     R.warnings.push_back("the strain load excites floppy modes (relative residual " + sci(R.residual) +
                          "): A is not determined by this network");
   R.timings.total = seconds_since(t_start);

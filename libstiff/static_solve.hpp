@@ -26,6 +26,7 @@ struct SolveOptions {
   bool geometric = true;
   bool consistent = false;  // active-set iteration per strain column (sliding only)
   Backend backend = Backend::automatic;
+  IterativeOptions iterative;  // tolerance, cap and preconditioner of the iterative backends
   int max_active_set_iterations = 30;
   double probe_strain = 1e-6;  // amplitude at which opening contacts are counted
 };

@@ -31,3 +31,7 @@ target_link_libraries(stiff_libdem_packings_test PRIVATE stiff_test_support stif
 # Local floppy modes of particles held by two contacts and of sliding contacts.
 granstiff_test(stiff_local_modes_test test_local_modes.cpp)
 target_link_libraries(stiff_local_modes_test PRIVATE stiff_test_support stiff dem)
+
+# The iterative backends against the direct ones.
+granstiff_test(stiff_iterative_test test_iterative.cpp)
+target_link_libraries(stiff_iterative_test PRIVATE stiff_test_support stiff dem)

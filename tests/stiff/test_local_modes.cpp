@@ -208,4 +208,46 @@ TEST(LocalModes, FrictionlessParticleOnCoplanarContactsTranslatesFreely) {
   EXPECT_LT(g.residual, 1e-10);
 }
 
+// The same local modes through the iterative backends: the same modes tethered, the same
+// excitation verdicts (the tether forces are read against the residual the iteration leaves).
+TEST(LocalModes, IterativeBackendsTetherAndDiagnoseAsTheDirectPath) {
+  const auto law = glass(1.0);
+  {
+    const double t = 0.2 * R;
+    const Vec3 centre = hole + t * Vec3(1, 1, 0) / std::sqrt(2.0);
+    const double r_host = (hole + 0.5 * a * Vec3(1, 0, 0) - centre).norm() - R + 2e-3 * R;
+    Host h = lattice_with_host(law, centre, {0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(0, 1, 0)},
+                               {springs(law, r_host), springs(law, r_host)});
+    stiff::SolveOptions o;
+    o.geometric = false;
+    const auto direct = stiff::static_solve(h.net, o);
+    for (double tol : {1e-4, 1e-10}) {
+      o.backend = stiff::Backend::cg;
+      o.iterative.tolerance = tol;
+      const auto r = stiff::static_solve(h.net, o);
+      ASSERT_EQ(r.floppy_modes.size(), 1u);
+      EXPECT_FALSE(r.floppy_modes[0].excited) << tol;
+      EXPECT_TRUE(r.defined) << tol;
+      EXPECT_LT(rel(r.A, direct.A), 10 * tol) << tol;
+    }
+  }
+  {
+    const double r_host = 0.5 * a - R + 2e-3 * R;
+    const stiff::ContactSprings stick = springs(law, r_host);
+    const stiff::ContactSprings slide = springs(law, r_host, law.friction * stick.normal_force * Vec3(0, 1, 0), true);
+    Host h = lattice_with_host(law, hole, {-0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(1, 0, 0)}, {stick, slide}, false);
+    stiff::SolveOptions o;
+    o.geometric = false;
+    o.contacts = stiff::ContactMode::sliding;
+    o.backend = stiff::Backend::bicgstab;
+    o.iterative.tolerance = 1e-10;
+    const auto r = stiff::static_solve(h.net, o);
+    ASSERT_EQ(r.floppy_modes.size(), 2u);
+    int excited = 0;
+    for (const auto& m : r.floppy_modes) excited += m.excited;
+    EXPECT_EQ(excited, 1);
+    EXPECT_FALSE(r.defined);
+  }
+}
+
 }  // namespace
