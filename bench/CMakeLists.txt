@@ -15,3 +15,7 @@ add_executable(bench_stiff_scaling stiff_scaling.cpp)
 target_link_libraries(bench_stiff_scaling PRIVATE stiff dem ${SUITESPARSE_cholmod_LIBRARY} ${SUITESPARSE_suitesparseconfig_LIBRARY})
 target_include_directories(bench_stiff_scaling SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR})
 target_compile_options(bench_stiff_scaling PRIVATE -Wall -Wextra)
+# Accuracy against time: affine, direct, iterative at each tolerance (libstiff/accuracy.hpp).
+add_executable(bench_stiff_accuracy stiff_accuracy.cpp)
+target_link_libraries(bench_stiff_accuracy PRIVATE stiff dem)
+target_compile_options(bench_stiff_accuracy PRIVATE -Wall -Wextra)

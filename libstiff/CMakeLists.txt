@@ -20,6 +20,7 @@ add_library(stiff
   transverse_isotropy.cpp
   static_solve.cpp
   report.cpp
+  accuracy.cpp
 )
 target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
