@@ -35,6 +35,7 @@
 #include "libdem/forces.hpp"
 #include "libdem/neighbours.hpp"
 #include "libstiff/assembly.hpp"
+#include "libstiff/cholmod_view.hpp"
 #include "libstiff/floppy.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/rattlers.hpp"
@@ -42,7 +43,6 @@
 #include "libstiff/static_solve.hpp"
 
 extern "C" {
-#include <cholmod.h>
 #include <umfpack.h>
 }
 
@@ -132,17 +132,7 @@ Bare bare_cholmod(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
   cholmod_common c;
   cholmod_start(&c);
   c.print = 0;
-  cholmod_sparse A{};
-  A.nrow = A.ncol = static_cast<size_t>(K.rows());
-  A.nzmax = static_cast<size_t>(K.nonZeros());
-  A.p = const_cast<int*>(K.outerIndexPtr());
-  A.i = const_cast<int*>(K.innerIndexPtr());
-  A.x = const_cast<double*>(K.valuePtr());
-  A.stype = 1;
-  A.itype = CHOLMOD_INT;
-  A.xtype = CHOLMOD_REAL;
-  A.dtype = CHOLMOD_DOUBLE;
-  A.sorted = A.packed = 1;
+  cholmod_sparse A = stiff::cholmod_view(K, 1);
   auto t0 = Clock::now();
   cholmod_factor* L = cholmod_analyze(&A, &c);
   out.analyse = since(t0);
@@ -156,14 +146,7 @@ Bare bare_cholmod(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
   const char* names[] = {"natural", "given", "AMD", "METIS", "NESDIS", "COLAMD", "postordered"};
   out.ordering = L->ordering >= 0 && L->ordering <= 6 ? names[L->ordering] : "?";
   Eigen::MatrixXd rhs = B;
-  cholmod_dense b{};
-  b.nrow = static_cast<size_t>(rhs.rows());
-  b.ncol = static_cast<size_t>(rhs.cols());
-  b.nzmax = b.nrow * b.ncol;
-  b.d = b.nrow;
-  b.x = rhs.data();
-  b.xtype = CHOLMOD_REAL;
-  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense b = stiff::cholmod_view(rhs);
   t0 = Clock::now();
   cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
   out.solve = since(t0);

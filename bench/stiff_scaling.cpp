@@ -23,15 +23,13 @@
 #include <vector>
 
 #include "libstiff/assembly.hpp"
+#include "libstiff/cholmod_view.hpp"
 #include "libstiff/floppy.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/rattlers.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
 
-extern "C" {
-#include <cholmod.h>
-}
 
 namespace {
 
@@ -170,17 +168,7 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
     cholmod_start(&c);
     c.print = 0;
     c.supernodal = CHOLMOD_SUPERNODAL;
-    cholmod_sparse A{};
-    A.nrow = A.ncol = static_cast<size_t>(K.rows());
-    A.nzmax = static_cast<size_t>(K.nonZeros());
-    A.p = const_cast<int*>(K.outerIndexPtr());
-    A.i = const_cast<int*>(K.innerIndexPtr());
-    A.x = const_cast<double*>(K.valuePtr());
-    A.stype = 1;
-    A.itype = CHOLMOD_INT;
-    A.xtype = CHOLMOD_REAL;
-    A.dtype = CHOLMOD_DOUBLE;
-    A.sorted = A.packed = 1;
+    cholmod_sparse A = stiff::cholmod_view(K, 1);
     t0 = Clock::now();
     cholmod_factor* L = cholmod_analyze(&A, &c);
     rec.ordering = since(t0);

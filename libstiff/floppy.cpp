@@ -1,5 +1,6 @@
 #include "libstiff/floppy.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -75,9 +76,16 @@ std::vector<FloppyMode> find_spin_modes(const SparseMatrix& K, const Eigen::Matr
     if (C.rows() < k) C.conservativeResizeLike(Eigen::MatrixXd::Zero(k, k));  // fewer rows than unknowns: padded
     // Most particles are plainly held: the eigenvalues of the Gram matrix (accurate to about
     // eps |C|^2) rule a mode out cheaply; only the doubtful ones get the SVD.
-    const Eigen::MatrixXd G = C.transpose() * C;
-    const Eigen::VectorXd gram = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G, Eigen::EigenvaluesOnly).eigenvalues();
-    if (gram[0] > std::pow(tolerance * scale, 2) + 1e-12 * gram[k - 1]) continue;
+    // First a Cholesky of G - t I, t = (tolerance s)^2 + 1e-12 tr G >= the eigenvalue test's
+    // threshold (tr G >= the largest eigenvalue): if it succeeds, the smallest eigenvalue exceeds
+    // t and the particle is ruled out for a tenth of the cost; the eigenvalues decide otherwise.
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+    const Small G = C.transpose() * C;
+    const double threshold = std::pow(tolerance * scale, 2);
+    const Eigen::LLT<Small> held(G - (threshold + 1e-12 * G.trace()) * Small::Identity(k, k));
+    if (held.info() == Eigen::Success) continue;
+    const auto gram = Eigen::SelfAdjointEigenSolver<Small>(G, Eigen::EigenvaluesOnly).eigenvalues();
+    if (gram[0] > threshold + 1e-12 * gram[k - 1]) continue;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
     for (int e = 0; e < k; ++e) {
       if (!(svd.singularValues()[e] <= tolerance * scale)) continue;

@@ -9,9 +9,10 @@
 #include <Eigen/SparseLU>
 
 extern "C" {
-#include <cholmod.h>
 #include <umfpack.h>
 }
+
+#include "libstiff/cholmod_view.hpp"
 
 namespace stiff {
 
@@ -20,24 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// A CHOLMOD view of Eigen's compressed column arrays (no copy).
-cholmod_sparse view(const SparseMatrix& K, int stype) {
-  cholmod_sparse A{};
-  A.nrow = static_cast<size_t>(K.rows());
-  A.ncol = static_cast<size_t>(K.cols());
-  A.nzmax = static_cast<size_t>(K.nonZeros());
-  A.p = const_cast<int*>(K.outerIndexPtr());
-  A.i = const_cast<int*>(K.innerIndexPtr());
-  A.x = const_cast<double*>(K.valuePtr());
-  A.stype = stype;
-  A.itype = CHOLMOD_INT;
-  A.xtype = CHOLMOD_REAL;
-  A.dtype = CHOLMOD_DOUBLE;
-  A.sorted = 1;
-  A.packed = 1;
-  return A;
 }
 
 std::string cholmod_ordering(int o) {
@@ -62,7 +45,7 @@ Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B) {
   // Always LL^T: a simplicial LDL^T would factorise an indefinite K without complaint, and
   // "not positive definite" is a diagnostic we owe the user (an unstable network).
   c.supernodal = CHOLMOD_SUPERNODAL;
-  cholmod_sparse A = view(K, 1);  // upper triangle
+  cholmod_sparse A = cholmod_view(K, 1);  // upper triangle
   auto t0 = Clock::now();
   cholmod_factor* L = cholmod_analyze(&A, &c);
   out.report.analyse_seconds = seconds_since(t0);
@@ -89,14 +72,7 @@ Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B) {
   out.report.rcond = cholmod_rcond(L, &c);
   t0 = Clock::now();
   Eigen::MatrixXd rhs = B;
-  cholmod_dense b{};
-  b.nrow = static_cast<size_t>(rhs.rows());
-  b.ncol = static_cast<size_t>(rhs.cols());
-  b.nzmax = b.nrow * b.ncol;
-  b.d = b.nrow;
-  b.x = rhs.data();
-  b.xtype = CHOLMOD_REAL;
-  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense b = cholmod_view(rhs);
   cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
   out.report.solve_seconds = seconds_since(t0);
   out.x = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(X->x), B.rows(), B.cols());

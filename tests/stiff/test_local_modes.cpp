@@ -79,6 +79,21 @@ Matrix6 dense_A(const stiff::ContactNetwork& net, const std::vector<stiff::Conta
   return as.stress_strain - as.stress_dofs * X;
 }
 
+// A host off the hole's centre held by two lattice spheres at right angles (the chord mode).
+Host chord_host(const dem::HertzMindlin& law, double& r_host) {
+  const Vec3 centre = hole + 0.2 * R * Vec3(1, 1, 0) / std::sqrt(2.0);
+  r_host = (hole + 0.5 * a * Vec3(1, 0, 0) - centre).norm() - R + 2e-3 * R;
+  return lattice_with_host(law, centre, {0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(0, 1, 0)},
+                           {springs(law, r_host), springs(law, r_host)});
+}
+
+// A host between two opposite lattice spheres along e1, the +e1 contact at the cap, f_T along e2.
+Host sliding_host(const dem::HertzMindlin& law, double r_host) {
+  const stiff::ContactSprings stick = springs(law, r_host);
+  const stiff::ContactSprings slide = springs(law, r_host, law.friction * stick.normal_force * Vec3(0, 1, 0), true);
+  return lattice_with_host(law, hole, {-0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(1, 0, 0)}, {stick, slide}, false);
+}
+
 // A sphere touching two lattice spheres at +a/2 e1 and +a/2 e2 of the hole (contact points 90
 // degrees apart, seen from its centre about 70): its one free motion is the rotation about the
 // chord through the two contact points, a spin with a translation of the centre. Before it was
@@ -86,11 +101,8 @@ Matrix6 dense_A(const stiff::ContactNetwork& net, const std::vector<stiff::Conta
 // ~1e-8) instead of CHOLMOD.
 TEST(LocalModes, RotationAboutTheChordOfAParticleHeldByTwoContacts) {
   const auto law = glass(1.0);
-  const double t = 0.2 * R;
-  const Vec3 centre = hole + t * Vec3(1, 1, 0) / std::sqrt(2.0);
-  const double r_host = (hole + 0.5 * a * Vec3(1, 0, 0) - centre).norm() - R + 2e-3 * R;
-  Host h = lattice_with_host(law, centre, {0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(0, 1, 0)},
-                             {springs(law, r_host), springs(law, r_host)});
+  double r_host = 0;
+  Host h = chord_host(law, r_host);
   stiff::SolveOptions o;
   o.geometric = false;
   const auto r = stiff::static_solve(h.net, o);
@@ -129,9 +141,7 @@ TEST(LocalModes, RotationAboutTheChordOfAParticleHeldByTwoContacts) {
 TEST(LocalModes, SlidingContactModeThatTheLoadExcites) {
   const auto law = glass(1.0);
   const double r_host = 0.5 * a - R + 2e-3 * R;
-  const stiff::ContactSprings stick = springs(law, r_host);
-  const stiff::ContactSprings slide = springs(law, r_host, law.friction * stick.normal_force * Vec3(0, 1, 0), true);
-  Host h = lattice_with_host(law, hole, {-0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(1, 0, 0)}, {stick, slide}, false);
+  Host h = sliding_host(law, r_host);
   ASSERT_EQ(h.net.friction, law.friction);
   stiff::SolveOptions o;
   o.geometric = false;
@@ -213,11 +223,8 @@ TEST(LocalModes, FrictionlessParticleOnCoplanarContactsTranslatesFreely) {
 TEST(LocalModes, IterativeBackendsTetherAndDiagnoseAsTheDirectPath) {
   const auto law = glass(1.0);
   {
-    const double t = 0.2 * R;
-    const Vec3 centre = hole + t * Vec3(1, 1, 0) / std::sqrt(2.0);
-    const double r_host = (hole + 0.5 * a * Vec3(1, 0, 0) - centre).norm() - R + 2e-3 * R;
-    Host h = lattice_with_host(law, centre, {0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(0, 1, 0)},
-                               {springs(law, r_host), springs(law, r_host)});
+    double r_host = 0;
+    Host h = chord_host(law, r_host);
     stiff::SolveOptions o;
     o.geometric = false;
     const auto direct = stiff::static_solve(h.net, o);
@@ -232,10 +239,7 @@ TEST(LocalModes, IterativeBackendsTetherAndDiagnoseAsTheDirectPath) {
     }
   }
   {
-    const double r_host = 0.5 * a - R + 2e-3 * R;
-    const stiff::ContactSprings stick = springs(law, r_host);
-    const stiff::ContactSprings slide = springs(law, r_host, law.friction * stick.normal_force * Vec3(0, 1, 0), true);
-    Host h = lattice_with_host(law, hole, {-0.5 * a * Vec3(1, 0, 0), 0.5 * a * Vec3(1, 0, 0)}, {stick, slide}, false);
+    Host h = sliding_host(law, 0.5 * a - R + 2e-3 * R);
     stiff::SolveOptions o;
     o.geometric = false;
     o.contacts = stiff::ContactMode::sliding;
