@@ -78,9 +78,9 @@ void print_summary(const stiff::StaticSolveResult& r, const nlohmann::json& j, c
   }
   const auto& t = j["timings"];
   std::printf("  time (s): read %.3f, rattlers %.3f, assembly %.3f, ordering %.3f, factorisation %.3f, solves %.3f, "
-              "tensor %.3f, total %.3f\n",
+              "checks %.3f, tensor %.3f, total %.3f\n",
               t["read"].get<double>(), t["rattlers"].get<double>(), t["assembly"].get<double>(),
-              t["ordering"].get<double>(), t["factorisation"].get<double>(), t["solves"].get<double>(),
+              t["ordering"].get<double>(), t["factorisation"].get<double>(), t["solves"].get<double>(), t["checks"].get<double>(),
               t["tensor"].get<double>(), t["total"].get<double>());
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
 }

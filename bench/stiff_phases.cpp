@@ -114,7 +114,7 @@ Prepared prepare(const stiff::ContactNetwork& net, const stiff::DofMap& dofs, bo
 
 // What one timed run measured (all doubles, so that a child can send it through a pipe).
 enum Field {
-  f_read, f_rattlers, f_assembly, f_floppy, f_ordering, f_factorisation, f_solves, f_tensor, f_solve_total,
+  f_read, f_rattlers, f_assembly, f_floppy, f_ordering, f_factorisation, f_solves, f_checks, f_tensor, f_solve_total,
   f_bare_analyse, f_bare_factorise, f_bare_solve, f_bare_total, f_end_to_end,
   f_particles, f_contacts, f_unknowns, f_K_nnz, f_factor_nnz, f_flops, f_residual, f_rcond, f_bare_residual,
   f_failed, n_fields
@@ -240,7 +240,7 @@ Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std
   rec[f_end_to_end] = rec[f_read] + rec[f_solve_total];
   const auto& t = r.timings;
   rec[f_rattlers] = t.rattlers, rec[f_assembly] = t.assembly, rec[f_floppy] = t.floppy, rec[f_ordering] = t.analyse;
-  rec[f_factorisation] = t.factorise, rec[f_solves] = t.solve, rec[f_tensor] = t.tensor;
+  rec[f_factorisation] = t.factorise, rec[f_solves] = t.solve, rec[f_checks] = t.checks, rec[f_tensor] = t.tensor;
   rec[f_particles] = static_cast<double>(r.n_particles), rec[f_contacts] = static_cast<double>(r.n_contacts);
   rec[f_unknowns] = static_cast<double>(r.n_unknowns);
   rec[f_residual] = r.residual, rec[f_rcond] = r.solver.rcond;
@@ -335,6 +335,7 @@ bool run_config(const std::string& checkpoint, int cells, const Config& cfg, int
   row("ordering (analyse)", f_ordering);
   row("factorisation", f_factorisation);
   row("solves (6 columns)", f_solves);
+  row("checks (residuals)", f_checks);
   row("tensor", f_tensor);
   row("**static_solve total**", f_solve_total);
   row("**end to end (read + static_solve)**", f_end_to_end);

@@ -118,6 +118,7 @@ struct Record {
   double particles = 0, contacts = 0, unknowns = 0, K_nnz = 0, factor_nnz = 0, flops = 0;
   double read = 0, replicate = 0, rattlers = 0, assembly = 0, floppy = 0, ordering = 0, factorisation = 0, solves = 0,
          tensor = 0, total = 0, residual = 0, rcond = 0;
+  double bare = 0;  // bare cholmod_analyze + cholmod_factorize + cholmod_solve (6 columns) of the same K
   double full = 0;  // 1: solved; 0: analysis only
   double failed = 0;
   std::array<double, 36> A{};
@@ -155,8 +156,26 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
       rec.failed = 1;
       return rec;
     }
-    // K's size, from a second assembly (after the solve has freed its factor).
-    rec.K_nnz = static_cast<double>(prepared_matrix(net, geometric).nonZeros());
+    // K's size, from a second assembly (after the solve has freed its factor), and the bare
+    // CHOLMOD factor-and-solve of it with CHOLMOD's defaults (the baseline of issue 3).
+    const stiff::SparseMatrix K = prepared_matrix(net, geometric);
+    rec.K_nnz = static_cast<double>(K.nonZeros());
+    if (!geometric) {
+      cholmod_common c;
+      cholmod_start(&c);
+      c.print = 0;
+      cholmod_sparse A = stiff::cholmod_view(K, 1);
+      Eigen::MatrixXd B = Eigen::MatrixXd::Ones(K.rows(), 6);
+      cholmod_dense b = stiff::cholmod_view(B);
+      t0 = Clock::now();
+      cholmod_factor* L = cholmod_analyze(&A, &c);
+      cholmod_factorize(&A, L, &c);
+      cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
+      rec.bare = since(t0);
+      cholmod_free_dense(&X, &c);
+      cholmod_free_factor(&L, &c);
+      cholmod_finish(&c);
+    }
   } else {
     // Symbolic analysis only, of the same matrix, with CHOLMOD's settings in libstiff.
     t0 = Clock::now();
@@ -216,6 +235,14 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
 
+// Median over runs of static_solve's total / the bare factor-and-solve, run by run.
+double ratio_median(const std::vector<Record>& recs) {
+  std::vector<double> v;
+  for (const auto& r : recs)
+    if (r.bare > 0) v.push_back(r.total / r.bare);
+  return median(v);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -249,8 +276,8 @@ int main(int argc, char** argv) {
   std::printf("## static solve vs N (frozen; CHOLMOD with --geometric off, UMFPACK with it on)\n\n");
   std::printf("| spheres | copies | solver | unknowns | K nnz | factor nnz | factor flops | read + replicate s |"
               " rattlers s | assembly s | floppy s | ordering s | factorisation s | solves s | tensor s | total s |"
-              " GFlop/s | peak MiB | |A - A_cell|/|A| |\n");
-  std::printf("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              " GFlop/s | peak MiB | |A - A_cell|/|A| | bare CHOLMOD s | total / bare |\n");
+  std::printf("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::vector<std::array<double, 36>> cell_A(2);
   std::vector<bool> have_cell_A(2, false);
   double rate = 0;  // flop rate of the largest full CHOLMOD factorisation
@@ -298,14 +325,16 @@ int main(int argc, char** argv) {
       if (r.full && !geometric && have_cell_A[which]) std::snprintf(dA_text, sizeof dA_text, "%.1e", dA);
       if (r.full)
         std::printf("| %.0f | %dx%dx%d | %s | %.0f | %.3g | %.3g | %.3g | %.2f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | "
-                    "%.3f | %.2f | %.1f | %.0f | %s |\n",
+                    "%.3f | %.2f | %.1f | %.0f | %s | %s | %s |\n",
                     r.particles, s.n[0], s.n[1], s.n[2], r.backend, r.unknowns, r.K_nnz, r.factor_nnz, r.flops,
                     med(&Record::read) + med(&Record::replicate), med(&Record::rattlers), med(&Record::assembly),
                     med(&Record::floppy), med(&Record::ordering), fact, med(&Record::solves), med(&Record::tensor),
-                    med(&Record::total), r.flops / fact / 1e9, peak, dA_text);
+                    med(&Record::total), r.flops / fact / 1e9, peak, dA_text,
+                    geometric ? "–" : std::to_string(med(&Record::bare)).substr(0, 5).c_str(),
+                    geometric ? "–" : std::to_string(ratio_median(recs)).substr(0, 4).c_str());
       else
         std::printf("| %.0f | %dx%dx%d | %s | %.0f | %.3g | %.3g | %.3g | %.2f | – | %.2f (assembly + floppy) | – | "
-                    "%.2f | **%.0f (predicted at %.1f GFlop/s)** | – | – | – | – | %.0f | – |\n",
+                    "%.2f | **%.0f (predicted at %.1f GFlop/s)** | – | – | – | – | %.0f | – | – | – |\n",
                     r.particles, s.n[0], s.n[1], s.n[2], r.backend, r.unknowns, r.K_nnz, r.factor_nnz, r.flops,
                     r.read + r.replicate, r.assembly, r.ordering, rate > 0 ? r.flops / rate : 0, rate / 1e9, peak);
     }

@@ -191,15 +191,18 @@ double asymmetry(const SparseMatrix& K) {
   const double* value = K.valuePtr();
   for (int c = 0; sorted && c < K.outerSize(); ++c) sorted = std::is_sorted(inner + outer[c], inner + outer[c + 1]);
   if (sorted && K.rows() == K.cols()) {
+    // Columns are visited in increasing c, so where c sits among column r's rows only moves
+    // forward: one cursor per column finds every K(c, r) in O(nnz) in all.
+    std::vector<int> cursor(outer, outer + K.outerSize());
     double dmax = 0, kmax = 0;
     for (int c = 0; c < K.outerSize(); ++c)
       for (int k = outer[c]; k < outer[c + 1]; ++k) {
         kmax = std::max(kmax, std::abs(value[k]));
         const int r = inner[k];
         if (r == c) continue;
-        const int* end = inner + outer[r + 1];
-        const int* at = std::lower_bound(inner + outer[r], end, c);
-        const double transposed = at != end && *at == c ? value[at - inner] : 0.0;
+        int& at = cursor[r];
+        while (at < outer[r + 1] && inner[at] < c) ++at;
+        const double transposed = at < outer[r + 1] && inner[at] == c ? value[at] : 0.0;
         dmax = std::max(dmax, std::abs(value[k] - transposed));
       }
     return kmax > 0 ? dmax / kmax : 0.0;

@@ -149,7 +149,7 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
   j["probe_strain"] = r.options.probe_strain;
   j["timings"] = {{"read", read_seconds},         {"rattlers", r.timings.rattlers}, {"assembly", r.timings.assembly},
                   {"floppy", r.timings.floppy},   {"ordering", r.timings.analyse},  {"factorisation", r.timings.factorise},
-                  {"solves", r.timings.solve},    {"tensor", r.timings.tensor},     {"total", r.timings.total + read_seconds}};
+                  {"solves", r.timings.solve},    {"checks", r.timings.checks}, {"tensor", r.timings.tensor},     {"total", r.timings.total + read_seconds}};
   j["warnings"] = r.warnings;
   return j;
 }

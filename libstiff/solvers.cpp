@@ -291,7 +291,9 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
       s = symmetric ? solve_eigen<Eigen::SimplicialLDLT<SparseMatrix, Eigen::Upper>>(K, B, "simplicial LDL^T")
                     : solve_eigen<Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>>>(K, B, "supernodal LU");
   }
+  const auto t0 = Clock::now();
   s.report.residual = s.report.failed && !s.x.allFinite() ? INFINITY : backward_error(K, s.x, B);
+  s.report.check_seconds = seconds_since(t0);
   return s;
 }
 

@@ -50,6 +50,7 @@ struct SolverReport {
   bool failed = false;     // factorisation refused: not positive definite or exactly singular
   std::string problem;     // why, when failed
   double analyse_seconds = 0, factorise_seconds = 0, solve_seconds = 0;
+  double check_seconds = 0;  // measuring `residual` after the solve
   double factor_nonzeros = 0;
   double flops = 0;        // factorisation flop count where the backend reports it
   // Iterative backends (direct ones leave these at their defaults).

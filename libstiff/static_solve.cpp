@@ -120,6 +120,7 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
     t.analyse += r.analyse_seconds;
     t.factorise += r.factorise_seconds;
     t.solve += r.solve_seconds;
+    t.checks += r.check_seconds;
   };
   add_times(s.report);
   if (numerically_singular(s.report)) {
@@ -162,6 +163,7 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
   out.X = D.asDiagonal() * s.x;
   // An inexact solve leaves a residual r on the tethered system; the force a tether carries is
   // then uncertain by |v . r| (exactly that for a symmetric K), which must not read as excitation.
+  const auto t_check = Clock::now();
   Eigen::MatrixXd tethered_residual;
   if (iterative) tethered_residual = K_solve * s.x - L_scaled;
   if (!out.modes.empty())
@@ -183,6 +185,7 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
       if (L.col(c).norm() > 0) out.solver_residual = std::max(out.solver_residual, r_solver.col(c).norm() / L.col(c).norm());
   }
   out.converged = !iterative || s.report.converged;
+  t.checks += seconds_since(t_check);
   return out;
 }
 

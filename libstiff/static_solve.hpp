@@ -42,7 +42,9 @@ struct ColumnConsistency {
 };
 
 struct Timings {
-  double rattlers = 0, assembly = 0, floppy = 0, analyse = 0, factorise = 0, solve = 0, tensor = 0, total = 0;
+  // checks: the residuals measured after the solve (backward error, untethered residual)
+  double rattlers = 0, assembly = 0, floppy = 0, analyse = 0, factorise = 0, solve = 0, checks = 0, tensor = 0,
+         total = 0;
 };
 
 struct StaticSolveResult {
