@@ -21,3 +21,14 @@ set_tests_properties(cli_simulate_bad_scene PROPERTIES
   PASS_REGULAR_EXPRESSION "granstiff: error: scene .*check_inspect_json.py:[0-9]+")
 add_test(NAME cli_help COMMAND $<TARGET_FILE:granstiff> --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "simulate.*inspect")
+
+# granstiff solve with an iterative backend on the tiny scene's packing: the JSON names it.
+add_test(NAME cli_solve_iterative
+         COMMAND $<TARGET_FILE:granstiff> solve ${tiny_out}/isotropic.h5 --geometric off --solver iterative
+                 --tolerance 1e-6 --json)
+set_tests_properties(cli_solve_iterative PROPERTIES FIXTURES_REQUIRED cli_tiny
+  PASS_REGULAR_EXPRESSION "\"backend\": \"cg\".*\"converged\": true")
+add_test(NAME cli_solve_cg_refuses_nonsymmetric
+         COMMAND $<TARGET_FILE:granstiff> solve ${tiny_out}/isotropic.h5 --solver cg)
+set_tests_properties(cli_solve_cg_refuses_nonsymmetric PROPERTIES FIXTURES_REQUIRED cli_tiny
+  PASS_REGULAR_EXPRESSION "granstiff: error: .*cg needs a symmetric K")

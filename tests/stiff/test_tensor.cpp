@@ -1,6 +1,8 @@
 // Tensor bookkeeping: Mandel norms, rotation, the transversely isotropic projection.
 #include <gtest/gtest.h>
 
+#include "libstiff/accuracy.hpp"
+
 #include "libstiff/tensor.hpp"
 #include "libstiff/transverse_isotropy.hpp"
 
@@ -55,6 +57,30 @@ TEST(Tensor, IsotropicModuliAndEngineeringConstants) {
   EXPECT_NEAR(e.nu_vh, nu, 1e-12);
   EXPECT_NEAR(e.G_vh, G, 1e-12);
   EXPECT_NEAR(e.G_hh, G, 1e-12);
+}
+
+// The accuracy table (libstiff/accuracy.hpp): errors in the 81-component norm, rows appended in
+// order, text quoted in the CSV.
+TEST(Tensor, AccuracyRowsAndTables) {
+  const Matrix6 ref = ti(10, 8, 3, 2, 2, 4);
+  Matrix6 a = ref;
+  a(3, 3) += 0.01;  // A_2323 = A_2332 = A_3223 = A_3232: 4 of the 81 components, norm 2 x 0.01
+  const auto row = stiff::accuracy_row("cg", "block-jacobi, tol 1e-06", 1.5, a, ref, "12 iterations, \"x\"");
+  EXPECT_NEAR(row.error, stiff::frobenius_norm(a - ref) / stiff::frobenius_norm(ref), 1e-15);
+  EXPECT_NEAR(stiff::frobenius_norm(a - ref), 0.02, 1e-15);
+  EXPECT_EQ(row.symmetry_defect, 0.0);
+  Matrix6 b = ref;
+  b(0, 2) += 0.1;  // A_1133 != A_3311
+  const auto row_b = stiff::accuracy_row("probe", "strain 1e-6", 2.0, b, ref);
+  EXPECT_NEAR(row_b.symmetry_error, stiff::major_symmetry_defect(b), 1e-15);
+  const std::vector<stiff::AccuracyRow> rows{row, row_b};
+  const std::string md = stiff::accuracy_markdown(rows);
+  EXPECT_NE(md.find("| cg | block-jacobi, tol 1e-06 | 1.500 |"), std::string::npos);
+  EXPECT_LT(md.find("| cg |"), md.find("| probe |"));
+  const std::string csv = stiff::accuracy_csv(rows);
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "method,setting,seconds,error,symmetry_defect,symmetry_error,note");
+  EXPECT_NE(csv.find("\"12 iterations, \"\"x\"\"\""), std::string::npos);
+  EXPECT_THROW(stiff::write_accuracy_csv("/nonexistent/dir/a.csv", rows), std::runtime_error);
 }
 
 }  // namespace
