@@ -41,6 +41,7 @@
 #include "libstiff/rattlers.hpp"
 #include "libstiff/solvers.hpp"
 #include "libstiff/static_solve.hpp"
+#include "bench/prepared_system.hpp"
 
 extern "C" {
 #include <umfpack.h>
@@ -84,32 +85,6 @@ stiff::ContactNetwork disordered_fcc(int cells, const dem::HertzMindlin& law) {
     dt[k] = 2e-4 * dem::Vec3(u(rng), u(rng), u(rng));
   }
   return stiff::network_from_state(dem::apply_increment(s, law, du, dt, dem::Mat3::Zero()), law);
-}
-
-// The matrix and loads static_solve hands to its backend (static_solve.cpp, solve_columns).
-struct Prepared {
-  stiff::SparseMatrix K;
-  Eigen::MatrixXd B;
-};
-Prepared prepare(const stiff::ContactNetwork& net, const stiff::DofMap& dofs, bool geometric) {
-  const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-  stiff::AssemblyOptions ao;
-  ao.geometric = geometric;
-  ao.contact_active = rat.active_contact;
-  const stiff::Assembly as = stiff::assemble(net, dofs, ao);
-  Prepared p{as.K, as.load};
-  double mean_radius = 0;
-  for (double r : net.radius) mean_radius += r;
-  mean_radius /= static_cast<double>(net.n_particles());
-  auto modes = stiff::find_spin_modes(as.K, as.load, dofs, mean_radius);
-  if (!modes.empty()) stiff::tether_spin_modes(p.K, dofs, modes, mean_radius);
-  Eigen::VectorXd D = Eigen::VectorXd::Ones(p.K.rows());
-  if (dofs.rotations)
-    for (std::size_t q = 0; q < dofs.rotation.size(); ++q)
-      if (dofs.rotation[q] >= 0) D.segment<3>(dofs.rotation[q]).setConstant(1.0 / mean_radius);
-  p.K = D.asDiagonal() * p.K * D.asDiagonal();
-  p.B = D.asDiagonal() * p.B;
-  return p;
 }
 
 // What one timed run measured (all doubles, so that a child can send it through a pipe).
@@ -227,14 +202,7 @@ Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std
     std::fprintf(stderr, "static_solve (%s) failed: %s\n", cfg.name.c_str(), e.what());
     rec[f_failed] = 1;
     solver_desc = std::string("FAILED: ") + e.what();
-    const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-    std::vector<int> degree(net.n_particles(), 0);  // pinned as static_solve pins: the best-connected particle
-    for (std::size_t c = 0; c < net.n_contacts(); ++c)
-      if (rat.active_contact[c]) ++degree[net.first[c]], ++degree[net.second[c]];
-    std::int32_t pinned = -1;
-    for (std::size_t q = 0; q < net.n_particles(); ++q)
-      if (rat.active_particle[q] && (pinned < 0 || degree[q] > degree[pinned])) pinned = static_cast<std::int32_t>(q);
-    r.dofs = stiff::make_dofs(rat.active_particle, net.rotations(), pinned);
+    r.dofs = bench::static_solve_dofs(net, stiff::remove_rattlers(net));
   }
   rec[f_solve_total] = since(t0);
   rec[f_end_to_end] = rec[f_read] + rec[f_solve_total];
@@ -247,7 +215,7 @@ Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std
   solver_desc = r.solver.backend + " " + r.solver.method + ", " + r.solver.ordering;
   for (const auto& w : r.warnings) solver_desc += "; warning: " + w;
 
-  const Prepared p = prepare(net, r.dofs, cfg.geometric);
+  const bench::PreparedSystem p = bench::prepare_system(net, cfg.geometric);
   rec[f_K_nnz] = static_cast<double>(p.K.nonZeros());
   t0 = Clock::now();
   const Bare b = cfg.geometric ? bare_umfpack(p.K, p.B) : bare_cholmod(p.K, p.B);

@@ -29,6 +29,7 @@
 #include "libstiff/rattlers.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
+#include "bench/prepared_system.hpp"
 
 
 namespace {
@@ -84,35 +85,6 @@ stiff::ContactNetwork replicate(const stiff::ContactNetwork& a, const std::array
   return b;
 }
 
-// The matrix static_solve factorises (static_solve.cpp, solve_columns): rattlers out, the
-// best-connected particle pinned, floppy spins tethered, rotations scaled by the mean radius.
-stiff::SparseMatrix prepared_matrix(const stiff::ContactNetwork& net, bool geometric) {
-  const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-  std::vector<int> degree(net.n_particles(), 0);
-  for (std::size_t c = 0; c < net.n_contacts(); ++c)
-    if (rat.active_contact[c]) ++degree[net.first[c]], ++degree[net.second[c]];
-  std::int32_t pinned = -1;
-  for (std::size_t q = 0; q < net.n_particles(); ++q)
-    if (rat.active_particle[q] && (pinned < 0 || degree[q] > degree[pinned])) pinned = static_cast<std::int32_t>(q);
-  const stiff::DofMap dofs = stiff::make_dofs(rat.active_particle, net.rotations(), pinned);
-  stiff::AssemblyOptions ao;
-  ao.geometric = geometric;
-  ao.contact_active = rat.active_contact;
-  stiff::Assembly as = stiff::assemble(net, dofs, ao);
-  double mean_radius = 0;
-  for (double r : net.radius) mean_radius += r;
-  mean_radius /= static_cast<double>(net.n_particles());
-  auto modes = stiff::find_spin_modes(as.K, as.load, dofs, mean_radius);
-  if (!modes.empty()) stiff::tether_spin_modes(as.K, dofs, modes, mean_radius);
-  Eigen::VectorXd D = Eigen::VectorXd::Ones(as.K.rows());
-  if (dofs.rotations)
-    for (std::size_t q = 0; q < dofs.rotation.size(); ++q)
-      if (dofs.rotation[q] >= 0) D.segment<3>(dofs.rotation[q]).setConstant(1.0 / mean_radius);
-  for (int c = 0; c < as.K.outerSize(); ++c)
-    for (stiff::SparseMatrix::InnerIterator it(as.K, c); it; ++it) it.valueRef() *= D[it.row()] * D[c];
-  return as.K;
-}
-
 // What one child measured.
 struct Record {
   double particles = 0, contacts = 0, unknowns = 0, K_nnz = 0, factor_nnz = 0, flops = 0;
@@ -158,7 +130,7 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
     }
     // K's size, from a second assembly (after the solve has freed its factor), and the bare
     // CHOLMOD factor-and-solve of it with CHOLMOD's defaults (the baseline of issue 3).
-    const stiff::SparseMatrix K = prepared_matrix(net, geometric);
+    const stiff::SparseMatrix K = bench::prepare_system(net, geometric).K;
     rec.K_nnz = static_cast<double>(K.nonZeros());
     if (!geometric) {
       cholmod_common c;
@@ -179,7 +151,7 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
   } else {
     // Symbolic analysis only, of the same matrix, with CHOLMOD's settings in libstiff.
     t0 = Clock::now();
-    const stiff::SparseMatrix K = prepared_matrix(net, geometric);
+    const stiff::SparseMatrix K = bench::prepare_system(net, geometric).K;
     rec.assembly = since(t0);
     rec.unknowns = static_cast<double>(K.rows());
     rec.K_nnz = static_cast<double>(K.nonZeros());
