@@ -35,14 +35,15 @@
 #include "libdem/forces.hpp"
 #include "libdem/neighbours.hpp"
 #include "libstiff/assembly.hpp"
+#include "libstiff/cholmod_view.hpp"
 #include "libstiff/floppy.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/rattlers.hpp"
 #include "libstiff/solvers.hpp"
 #include "libstiff/static_solve.hpp"
+#include "bench/prepared_system.hpp"
 
 extern "C" {
-#include <cholmod.h>
 #include <umfpack.h>
 }
 
@@ -86,35 +87,9 @@ stiff::ContactNetwork disordered_fcc(int cells, const dem::HertzMindlin& law) {
   return stiff::network_from_state(dem::apply_increment(s, law, du, dt, dem::Mat3::Zero()), law);
 }
 
-// The matrix and loads static_solve hands to its backend (static_solve.cpp, solve_columns).
-struct Prepared {
-  stiff::SparseMatrix K;
-  Eigen::MatrixXd B;
-};
-Prepared prepare(const stiff::ContactNetwork& net, const stiff::DofMap& dofs, bool geometric) {
-  const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-  stiff::AssemblyOptions ao;
-  ao.geometric = geometric;
-  ao.contact_active = rat.active_contact;
-  const stiff::Assembly as = stiff::assemble(net, dofs, ao);
-  Prepared p{as.K, as.load};
-  double mean_radius = 0;
-  for (double r : net.radius) mean_radius += r;
-  mean_radius /= static_cast<double>(net.n_particles());
-  auto modes = stiff::find_spin_modes(as.K, as.load, dofs, mean_radius);
-  if (!modes.empty()) stiff::tether_spin_modes(p.K, dofs, modes, mean_radius);
-  Eigen::VectorXd D = Eigen::VectorXd::Ones(p.K.rows());
-  if (dofs.rotations)
-    for (std::size_t q = 0; q < dofs.rotation.size(); ++q)
-      if (dofs.rotation[q] >= 0) D.segment<3>(dofs.rotation[q]).setConstant(1.0 / mean_radius);
-  p.K = D.asDiagonal() * p.K * D.asDiagonal();
-  p.B = D.asDiagonal() * p.B;
-  return p;
-}
-
 // What one timed run measured (all doubles, so that a child can send it through a pipe).
 enum Field {
-  f_read, f_rattlers, f_assembly, f_floppy, f_ordering, f_factorisation, f_solves, f_tensor, f_solve_total,
+  f_read, f_rattlers, f_assembly, f_floppy, f_ordering, f_factorisation, f_solves, f_checks, f_tensor, f_solve_total,
   f_bare_analyse, f_bare_factorise, f_bare_solve, f_bare_total, f_end_to_end,
   f_particles, f_contacts, f_unknowns, f_K_nnz, f_factor_nnz, f_flops, f_residual, f_rcond, f_bare_residual,
   f_failed, n_fields
@@ -132,17 +107,7 @@ Bare bare_cholmod(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
   cholmod_common c;
   cholmod_start(&c);
   c.print = 0;
-  cholmod_sparse A{};
-  A.nrow = A.ncol = static_cast<size_t>(K.rows());
-  A.nzmax = static_cast<size_t>(K.nonZeros());
-  A.p = const_cast<int*>(K.outerIndexPtr());
-  A.i = const_cast<int*>(K.innerIndexPtr());
-  A.x = const_cast<double*>(K.valuePtr());
-  A.stype = 1;
-  A.itype = CHOLMOD_INT;
-  A.xtype = CHOLMOD_REAL;
-  A.dtype = CHOLMOD_DOUBLE;
-  A.sorted = A.packed = 1;
+  cholmod_sparse A = stiff::cholmod_view(K, 1);
   auto t0 = Clock::now();
   cholmod_factor* L = cholmod_analyze(&A, &c);
   out.analyse = since(t0);
@@ -156,14 +121,7 @@ Bare bare_cholmod(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
   const char* names[] = {"natural", "given", "AMD", "METIS", "NESDIS", "COLAMD", "postordered"};
   out.ordering = L->ordering >= 0 && L->ordering <= 6 ? names[L->ordering] : "?";
   Eigen::MatrixXd rhs = B;
-  cholmod_dense b{};
-  b.nrow = static_cast<size_t>(rhs.rows());
-  b.ncol = static_cast<size_t>(rhs.cols());
-  b.nzmax = b.nrow * b.ncol;
-  b.d = b.nrow;
-  b.x = rhs.data();
-  b.xtype = CHOLMOD_REAL;
-  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense b = stiff::cholmod_view(rhs);
   t0 = Clock::now();
   cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
   out.solve = since(t0);
@@ -244,27 +202,20 @@ Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std
     std::fprintf(stderr, "static_solve (%s) failed: %s\n", cfg.name.c_str(), e.what());
     rec[f_failed] = 1;
     solver_desc = std::string("FAILED: ") + e.what();
-    const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-    std::vector<int> degree(net.n_particles(), 0);  // pinned as static_solve pins: the best-connected particle
-    for (std::size_t c = 0; c < net.n_contacts(); ++c)
-      if (rat.active_contact[c]) ++degree[net.first[c]], ++degree[net.second[c]];
-    std::int32_t pinned = -1;
-    for (std::size_t q = 0; q < net.n_particles(); ++q)
-      if (rat.active_particle[q] && (pinned < 0 || degree[q] > degree[pinned])) pinned = static_cast<std::int32_t>(q);
-    r.dofs = stiff::make_dofs(rat.active_particle, net.rotations(), pinned);
+    r.dofs = bench::static_solve_dofs(net, stiff::remove_rattlers(net));
   }
   rec[f_solve_total] = since(t0);
   rec[f_end_to_end] = rec[f_read] + rec[f_solve_total];
   const auto& t = r.timings;
   rec[f_rattlers] = t.rattlers, rec[f_assembly] = t.assembly, rec[f_floppy] = t.floppy, rec[f_ordering] = t.analyse;
-  rec[f_factorisation] = t.factorise, rec[f_solves] = t.solve, rec[f_tensor] = t.tensor;
+  rec[f_factorisation] = t.factorise, rec[f_solves] = t.solve, rec[f_checks] = t.checks, rec[f_tensor] = t.tensor;
   rec[f_particles] = static_cast<double>(r.n_particles), rec[f_contacts] = static_cast<double>(r.n_contacts);
   rec[f_unknowns] = static_cast<double>(r.n_unknowns);
   rec[f_residual] = r.residual, rec[f_rcond] = r.solver.rcond;
   solver_desc = r.solver.backend + " " + r.solver.method + ", " + r.solver.ordering;
   for (const auto& w : r.warnings) solver_desc += "; warning: " + w;
 
-  const Prepared p = prepare(net, r.dofs, cfg.geometric);
+  const bench::PreparedSystem p = bench::prepare_system(net, cfg.geometric);
   rec[f_K_nnz] = static_cast<double>(p.K.nonZeros());
   t0 = Clock::now();
   const Bare b = cfg.geometric ? bare_umfpack(p.K, p.B) : bare_cholmod(p.K, p.B);
@@ -352,6 +303,7 @@ bool run_config(const std::string& checkpoint, int cells, const Config& cfg, int
   row("ordering (analyse)", f_ordering);
   row("factorisation", f_factorisation);
   row("solves (6 columns)", f_solves);
+  row("checks (residuals)", f_checks);
   row("tensor", f_tensor);
   row("**static_solve total**", f_solve_total);
   row("**end to end (read + static_solve)**", f_end_to_end);

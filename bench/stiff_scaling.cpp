@@ -23,15 +23,14 @@
 #include <vector>
 
 #include "libstiff/assembly.hpp"
+#include "libstiff/cholmod_view.hpp"
 #include "libstiff/floppy.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/rattlers.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
+#include "bench/prepared_system.hpp"
 
-extern "C" {
-#include <cholmod.h>
-}
 
 namespace {
 
@@ -86,40 +85,12 @@ stiff::ContactNetwork replicate(const stiff::ContactNetwork& a, const std::array
   return b;
 }
 
-// The matrix static_solve factorises (static_solve.cpp, solve_columns): rattlers out, the
-// best-connected particle pinned, floppy spins tethered, rotations scaled by the mean radius.
-stiff::SparseMatrix prepared_matrix(const stiff::ContactNetwork& net, bool geometric) {
-  const stiff::RattlerRemoval rat = stiff::remove_rattlers(net);
-  std::vector<int> degree(net.n_particles(), 0);
-  for (std::size_t c = 0; c < net.n_contacts(); ++c)
-    if (rat.active_contact[c]) ++degree[net.first[c]], ++degree[net.second[c]];
-  std::int32_t pinned = -1;
-  for (std::size_t q = 0; q < net.n_particles(); ++q)
-    if (rat.active_particle[q] && (pinned < 0 || degree[q] > degree[pinned])) pinned = static_cast<std::int32_t>(q);
-  const stiff::DofMap dofs = stiff::make_dofs(rat.active_particle, net.rotations(), pinned);
-  stiff::AssemblyOptions ao;
-  ao.geometric = geometric;
-  ao.contact_active = rat.active_contact;
-  stiff::Assembly as = stiff::assemble(net, dofs, ao);
-  double mean_radius = 0;
-  for (double r : net.radius) mean_radius += r;
-  mean_radius /= static_cast<double>(net.n_particles());
-  auto modes = stiff::find_spin_modes(as.K, as.load, dofs, mean_radius);
-  if (!modes.empty()) stiff::tether_spin_modes(as.K, dofs, modes, mean_radius);
-  Eigen::VectorXd D = Eigen::VectorXd::Ones(as.K.rows());
-  if (dofs.rotations)
-    for (std::size_t q = 0; q < dofs.rotation.size(); ++q)
-      if (dofs.rotation[q] >= 0) D.segment<3>(dofs.rotation[q]).setConstant(1.0 / mean_radius);
-  for (int c = 0; c < as.K.outerSize(); ++c)
-    for (stiff::SparseMatrix::InnerIterator it(as.K, c); it; ++it) it.valueRef() *= D[it.row()] * D[c];
-  return as.K;
-}
-
 // What one child measured.
 struct Record {
   double particles = 0, contacts = 0, unknowns = 0, K_nnz = 0, factor_nnz = 0, flops = 0;
   double read = 0, replicate = 0, rattlers = 0, assembly = 0, floppy = 0, ordering = 0, factorisation = 0, solves = 0,
          tensor = 0, total = 0, residual = 0, rcond = 0;
+  double bare = 0;  // bare cholmod_analyze + cholmod_factorize + cholmod_solve (6 columns) of the same K
   double full = 0;  // 1: solved; 0: analysis only
   double failed = 0;
   std::array<double, 36> A{};
@@ -157,12 +128,30 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
       rec.failed = 1;
       return rec;
     }
-    // K's size, from a second assembly (after the solve has freed its factor).
-    rec.K_nnz = static_cast<double>(prepared_matrix(net, geometric).nonZeros());
+    // K's size, from a second assembly (after the solve has freed its factor), and the bare
+    // CHOLMOD factor-and-solve of it with CHOLMOD's defaults (the baseline of issue 3).
+    const stiff::SparseMatrix K = bench::prepare_system(net, geometric).K;
+    rec.K_nnz = static_cast<double>(K.nonZeros());
+    if (!geometric) {
+      cholmod_common c;
+      cholmod_start(&c);
+      c.print = 0;
+      cholmod_sparse A = stiff::cholmod_view(K, 1);
+      Eigen::MatrixXd B = Eigen::MatrixXd::Ones(K.rows(), 6);
+      cholmod_dense b = stiff::cholmod_view(B);
+      t0 = Clock::now();
+      cholmod_factor* L = cholmod_analyze(&A, &c);
+      cholmod_factorize(&A, L, &c);
+      cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
+      rec.bare = since(t0);
+      cholmod_free_dense(&X, &c);
+      cholmod_free_factor(&L, &c);
+      cholmod_finish(&c);
+    }
   } else {
     // Symbolic analysis only, of the same matrix, with CHOLMOD's settings in libstiff.
     t0 = Clock::now();
-    const stiff::SparseMatrix K = prepared_matrix(net, geometric);
+    const stiff::SparseMatrix K = bench::prepare_system(net, geometric).K;
     rec.assembly = since(t0);
     rec.unknowns = static_cast<double>(K.rows());
     rec.K_nnz = static_cast<double>(K.nonZeros());
@@ -170,17 +159,7 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
     cholmod_start(&c);
     c.print = 0;
     c.supernodal = CHOLMOD_SUPERNODAL;
-    cholmod_sparse A{};
-    A.nrow = A.ncol = static_cast<size_t>(K.rows());
-    A.nzmax = static_cast<size_t>(K.nonZeros());
-    A.p = const_cast<int*>(K.outerIndexPtr());
-    A.i = const_cast<int*>(K.innerIndexPtr());
-    A.x = const_cast<double*>(K.valuePtr());
-    A.stype = 1;
-    A.itype = CHOLMOD_INT;
-    A.xtype = CHOLMOD_REAL;
-    A.dtype = CHOLMOD_DOUBLE;
-    A.sorted = A.packed = 1;
+    cholmod_sparse A = stiff::cholmod_view(K, 1);
     t0 = Clock::now();
     cholmod_factor* L = cholmod_analyze(&A, &c);
     rec.ordering = since(t0);
@@ -228,6 +207,14 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : (v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]));
 }
 
+// Median over runs of static_solve's total / the bare factor-and-solve, run by run.
+double ratio_median(const std::vector<Record>& recs) {
+  std::vector<double> v;
+  for (const auto& r : recs)
+    if (r.bare > 0) v.push_back(r.total / r.bare);
+  return median(v);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -261,8 +248,8 @@ int main(int argc, char** argv) {
   std::printf("## static solve vs N (frozen; CHOLMOD with --geometric off, UMFPACK with it on)\n\n");
   std::printf("| spheres | copies | solver | unknowns | K nnz | factor nnz | factor flops | read + replicate s |"
               " rattlers s | assembly s | floppy s | ordering s | factorisation s | solves s | tensor s | total s |"
-              " GFlop/s | peak MiB | |A - A_cell|/|A| |\n");
-  std::printf("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+              " GFlop/s | peak MiB | |A - A_cell|/|A| | bare CHOLMOD s | total / bare |\n");
+  std::printf("|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   std::vector<std::array<double, 36>> cell_A(2);
   std::vector<bool> have_cell_A(2, false);
   double rate = 0;  // flop rate of the largest full CHOLMOD factorisation
@@ -310,14 +297,16 @@ int main(int argc, char** argv) {
       if (r.full && !geometric && have_cell_A[which]) std::snprintf(dA_text, sizeof dA_text, "%.1e", dA);
       if (r.full)
         std::printf("| %.0f | %dx%dx%d | %s | %.0f | %.3g | %.3g | %.3g | %.2f | %.3f | %.2f | %.2f | %.2f | %.2f | %.2f | "
-                    "%.3f | %.2f | %.1f | %.0f | %s |\n",
+                    "%.3f | %.2f | %.1f | %.0f | %s | %s | %s |\n",
                     r.particles, s.n[0], s.n[1], s.n[2], r.backend, r.unknowns, r.K_nnz, r.factor_nnz, r.flops,
                     med(&Record::read) + med(&Record::replicate), med(&Record::rattlers), med(&Record::assembly),
                     med(&Record::floppy), med(&Record::ordering), fact, med(&Record::solves), med(&Record::tensor),
-                    med(&Record::total), r.flops / fact / 1e9, peak, dA_text);
+                    med(&Record::total), r.flops / fact / 1e9, peak, dA_text,
+                    geometric ? "–" : std::to_string(med(&Record::bare)).substr(0, 5).c_str(),
+                    geometric ? "–" : std::to_string(ratio_median(recs)).substr(0, 4).c_str());
       else
         std::printf("| %.0f | %dx%dx%d | %s | %.0f | %.3g | %.3g | %.3g | %.2f | – | %.2f (assembly + floppy) | – | "
-                    "%.2f | **%.0f (predicted at %.1f GFlop/s)** | – | – | – | – | %.0f | – |\n",
+                    "%.2f | **%.0f (predicted at %.1f GFlop/s)** | – | – | – | – | %.0f | – | – | – |\n",
                     r.particles, s.n[0], s.n[1], s.n[2], r.backend, r.unknowns, r.K_nnz, r.factor_nnz, r.flops,
                     r.read + r.replicate, r.assembly, r.ordering, rate > 0 ? r.flops / rate : 0, rate / 1e9, peak);
     }

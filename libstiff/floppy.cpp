@@ -1,5 +1,6 @@
 #include "libstiff/floppy.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -75,9 +76,16 @@ std::vector<FloppyMode> find_spin_modes(const SparseMatrix& K, const Eigen::Matr
     if (C.rows() < k) C.conservativeResizeLike(Eigen::MatrixXd::Zero(k, k));  // fewer rows than unknowns: padded
     // Most particles are plainly held: the eigenvalues of the Gram matrix (accurate to about
     // eps |C|^2) rule a mode out cheaply; only the doubtful ones get the SVD.
-    const Eigen::MatrixXd G = C.transpose() * C;
-    const Eigen::VectorXd gram = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(G, Eigen::EigenvaluesOnly).eigenvalues();
-    if (gram[0] > std::pow(tolerance * scale, 2) + 1e-12 * gram[k - 1]) continue;
+    // First a Cholesky of G - t I, t = (tolerance s)^2 + 1e-12 tr G >= the eigenvalue test's
+    // threshold (tr G >= the largest eigenvalue): if it succeeds, the smallest eigenvalue exceeds
+    // t and the particle is ruled out for a tenth of the cost; the eigenvalues decide otherwise.
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+    const Small G = C.transpose() * C;
+    const double threshold = std::pow(tolerance * scale, 2);
+    const Eigen::LLT<Small> held(G - (threshold + 1e-12 * G.trace()) * Small::Identity(k, k));
+    if (held.info() == Eigen::Success) continue;
+    const auto gram = Eigen::SelfAdjointEigenSolver<Small>(G, Eigen::EigenvaluesOnly).eigenvalues();
+    if (gram[0] > threshold + 1e-12 * gram[k - 1]) continue;
     Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
     for (int e = 0; e < k; ++e) {
       if (!(svd.singularValues()[e] <= tolerance * scale)) continue;
@@ -125,7 +133,7 @@ void tether_spin_modes(SparseMatrix& K, const DofMap& dofs, std::vector<FloppyMo
 }
 
 void measure_mode_excitation(std::vector<FloppyMode>& modes, const DofMap& dofs, const Eigen::MatrixXd& x,
-                             const Eigen::MatrixXd& load, double length) {
+                             const Eigen::MatrixXd& load, double length, const Eigen::MatrixXd* tethered_residual) {
   double load_scale = 0;
   for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
     for (std::int32_t first : {dofs.translation[p], dofs.rotation[p]})
@@ -137,12 +145,18 @@ void measure_mode_excitation(std::vector<FloppyMode>& modes, const DofMap& dofs,
     const Block b = block_of(dofs, static_cast<std::size_t>(m.particle), length);
     const Eigen::VectorXd v = scaled_mode(m, b, length);
     m.load_projection = 0;
+    double uncertainty = 0;
+    const double scale = load_scale > 0 ? load_scale : 1.0;
     for (int c = 0; c < x.cols(); ++c) {
-      double vx = 0;  // v . x in scaled unknowns (x / w)
-      for (std::size_t a = 0; a < b.index.size(); ++a) vx += v[a] * x(b.index[a], c) / b.w[a];
-      m.load_projection = std::max(m.load_projection, m.tether * std::abs(vx) / (load_scale > 0 ? load_scale : 1.0));
+      double vx = 0, vr = 0;  // v . x in scaled unknowns (x / w); v . r
+      for (std::size_t a = 0; a < b.index.size(); ++a) {
+        vx += v[a] * x(b.index[a], c) / b.w[a];
+        if (tethered_residual) vr += v[a] * (*tethered_residual)(b.index[a], c);
+      }
+      m.load_projection = std::max(m.load_projection, m.tether * std::abs(vx) / scale);
+      uncertainty = std::max(uncertainty, 2 * std::abs(vr) / scale);
     }
-    m.excited = !(m.load_projection <= 1e-9);
+    m.excited = !(m.load_projection <= 1e-9 + uncertainty);
   }
 }
 

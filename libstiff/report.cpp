@@ -85,6 +85,10 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
                   {"geometric", r.options.geometric},
                   {"consistent", r.options.consistent},
                   {"solver", to_string(r.options.backend)}};
+  if (is_iterative(r.options.backend))
+    j["options"].update({{"tolerance", r.options.iterative.tolerance},
+                         {"max_iterations", r.options.iterative.max_iterations},
+                         {"preconditioner", to_string(r.options.iterative.preconditioner)}});
   j.update(tensor_report_json(r.A));
   j["A_affine"] = tensor_json(r.A_affine);
   j["A_affine_mandel"] = matrix_json(to_mandel(r.A_affine));
@@ -127,6 +131,14 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
                  {"backward_error", number(r.solver.residual)},
                  {"factor_nonzeros", r.solver.factor_nonzeros},
                  {"flops", r.solver.flops}};
+  if (is_iterative(r.options.backend))
+    j["solver"].update({{"preconditioner", r.solver.preconditioner},
+                        {"tolerance", number(r.solver.tolerance)},
+                        {"relative_residual", number(r.solver.relative_residual)},
+                        {"iterations", r.solver.iterations},
+                        {"column_iterations", r.solver.column_iterations},
+                        {"max_iterations", r.solver.max_iterations},
+                        {"converged", r.solver.converged}});
   json cons = json::array();
   for (int m = 0; m < 6; ++m) {
     const auto& c = r.consistency[m];
@@ -142,7 +154,7 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
   j["probe_strain"] = r.options.probe_strain;
   j["timings"] = {{"read", read_seconds},         {"rattlers", r.timings.rattlers}, {"assembly", r.timings.assembly},
                   {"floppy", r.timings.floppy},   {"ordering", r.timings.analyse},  {"factorisation", r.timings.factorise},
-                  {"solves", r.timings.solve},    {"tensor", r.timings.tensor},     {"total", r.timings.total + read_seconds}};
+                  {"solves", r.timings.solve},    {"checks", r.timings.checks}, {"tensor", r.timings.tensor},     {"total", r.timings.total + read_seconds}};
   j["warnings"] = r.warnings;
   return j;
 }

@@ -9,9 +9,10 @@
 #include <Eigen/SparseLU>
 
 extern "C" {
-#include <cholmod.h>
 #include <umfpack.h>
 }
+
+#include "libstiff/cholmod_view.hpp"
 
 namespace stiff {
 
@@ -20,24 +21,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// A CHOLMOD view of Eigen's compressed column arrays (no copy).
-cholmod_sparse view(const SparseMatrix& K, int stype) {
-  cholmod_sparse A{};
-  A.nrow = static_cast<size_t>(K.rows());
-  A.ncol = static_cast<size_t>(K.cols());
-  A.nzmax = static_cast<size_t>(K.nonZeros());
-  A.p = const_cast<int*>(K.outerIndexPtr());
-  A.i = const_cast<int*>(K.innerIndexPtr());
-  A.x = const_cast<double*>(K.valuePtr());
-  A.stype = stype;
-  A.itype = CHOLMOD_INT;
-  A.xtype = CHOLMOD_REAL;
-  A.dtype = CHOLMOD_DOUBLE;
-  A.sorted = 1;
-  A.packed = 1;
-  return A;
 }
 
 std::string cholmod_ordering(int o) {
@@ -62,7 +45,7 @@ Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B) {
   // Always LL^T: a simplicial LDL^T would factorise an indefinite K without complaint, and
   // "not positive definite" is a diagnostic we owe the user (an unstable network).
   c.supernodal = CHOLMOD_SUPERNODAL;
-  cholmod_sparse A = view(K, 1);  // upper triangle
+  cholmod_sparse A = cholmod_view(K, 1);  // upper triangle
   auto t0 = Clock::now();
   cholmod_factor* L = cholmod_analyze(&A, &c);
   out.report.analyse_seconds = seconds_since(t0);
@@ -89,14 +72,7 @@ Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B) {
   out.report.rcond = cholmod_rcond(L, &c);
   t0 = Clock::now();
   Eigen::MatrixXd rhs = B;
-  cholmod_dense b{};
-  b.nrow = static_cast<size_t>(rhs.rows());
-  b.ncol = static_cast<size_t>(rhs.cols());
-  b.nzmax = b.nrow * b.ncol;
-  b.d = b.nrow;
-  b.x = rhs.data();
-  b.xtype = CHOLMOD_REAL;
-  b.dtype = CHOLMOD_DOUBLE;
+  cholmod_dense b = cholmod_view(rhs);
   cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
   out.report.solve_seconds = seconds_since(t0);
   out.x = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(X->x), B.rows(), B.cols());
@@ -225,7 +201,12 @@ Backend parse_backend(const std::string& name) {
   if (name == "cholmod") return Backend::cholmod;
   if (name == "umfpack") return Backend::umfpack;
   if (name == "eigen") return Backend::eigen;
-  throw std::invalid_argument("solver: unknown backend '" + name + "' (cholmod, umfpack, eigen or auto)");
+  if (name == "iterative") return Backend::iterative;
+  if (name == "cg") return Backend::cg;
+  if (name == "bicgstab") return Backend::bicgstab;
+  if (name == "gmres") return Backend::gmres;
+  throw std::invalid_argument("solver: unknown backend '" + name +
+                              "' (cholmod, umfpack, eigen, iterative, cg, bicgstab, gmres or auto)");
 }
 
 std::string to_string(Backend b) {
@@ -234,6 +215,34 @@ std::string to_string(Backend b) {
     case Backend::cholmod: return "cholmod";
     case Backend::umfpack: return "umfpack";
     case Backend::eigen: return "eigen";
+    case Backend::iterative: return "iterative";
+    case Backend::cg: return "cg";
+    case Backend::bicgstab: return "bicgstab";
+    case Backend::gmres: return "gmres";
+  }
+  return "?";
+}
+
+bool is_iterative(Backend b) {
+  return b == Backend::iterative || b == Backend::cg || b == Backend::bicgstab || b == Backend::gmres;
+}
+
+Preconditioner parse_preconditioner(const std::string& name) {
+  if (name == "auto" || name == "automatic") return Preconditioner::automatic;
+  if (name == "jacobi") return Preconditioner::jacobi;
+  if (name == "block-jacobi") return Preconditioner::block_jacobi;
+  if (name == "ichol") return Preconditioner::incomplete_cholesky;
+  if (name == "ilut") return Preconditioner::incomplete_lut;
+  throw std::invalid_argument("preconditioner: unknown value '" + name + "' (auto, jacobi, block-jacobi, ichol, ilut)");
+}
+
+std::string to_string(Preconditioner p) {
+  switch (p) {
+    case Preconditioner::automatic: return "auto";
+    case Preconditioner::jacobi: return "jacobi";
+    case Preconditioner::block_jacobi: return "block-jacobi";
+    case Preconditioner::incomplete_cholesky: return "ichol";
+    case Preconditioner::incomplete_lut: return "ilut";
   }
   return "?";
 }
@@ -257,7 +266,8 @@ double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eig
   return worst;
 }
 
-Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric) {
+Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
+               const IterativeOptions& iterative) {
   if (K.rows() == 0) {
     Solution empty;
     empty.x = Eigen::MatrixXd::Zero(0, B.cols());
@@ -266,18 +276,24 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
     return empty;
   }
   if (backend == Backend::automatic) backend = symmetric ? Backend::cholmod : Backend::umfpack;
-  if (backend == Backend::cholmod && !symmetric)
-    throw std::invalid_argument("solver: cholmod needs a symmetric K, and this one is not (prestress or sliding "
-                                "terms); use --solver umfpack or eigen");
+  if (backend == Backend::iterative) backend = symmetric ? Backend::cg : Backend::bicgstab;
+  if ((backend == Backend::cholmod || backend == Backend::cg) && !symmetric)
+    throw std::invalid_argument("solver: " + to_string(backend) + " needs a symmetric K, and this one is not "
+                                "(prestress or sliding terms); use --solver umfpack, eigen or iterative (bicgstab)");
   Solution s;
   switch (backend) {
     case Backend::cholmod: s = solve_cholmod(K, B); break;
     case Backend::umfpack: s = solve_umfpack(K, B); break;
+    case Backend::cg:
+    case Backend::bicgstab:
+    case Backend::gmres: s = solve_iterative(K, B, backend, iterative); break;
     default:
       s = symmetric ? solve_eigen<Eigen::SimplicialLDLT<SparseMatrix, Eigen::Upper>>(K, B, "simplicial LDL^T")
                     : solve_eigen<Eigen::SparseLU<SparseMatrix, Eigen::COLAMDOrdering<int>>>(K, B, "supernodal LU");
   }
+  const auto t0 = Clock::now();
   s.report.residual = s.report.failed && !s.x.allFinite() ? INFINITY : backward_error(K, s.x, B);
+  s.report.check_seconds = seconds_since(t0);
   return s;
 }
 

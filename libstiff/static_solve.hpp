@@ -26,6 +26,7 @@ struct SolveOptions {
   bool geometric = true;
   bool consistent = false;  // active-set iteration per strain column (sliding only)
   Backend backend = Backend::automatic;
+  IterativeOptions iterative;  // tolerance, cap and preconditioner of the iterative backends
   int max_active_set_iterations = 30;
   double probe_strain = 1e-6;  // amplitude at which opening contacts are counted
 };
@@ -41,7 +42,9 @@ struct ColumnConsistency {
 };
 
 struct Timings {
-  double rattlers = 0, assembly = 0, floppy = 0, analyse = 0, factorise = 0, solve = 0, tensor = 0, total = 0;
+  // checks: the residuals measured after the solve (backward error, untethered residual)
+  double rattlers = 0, assembly = 0, floppy = 0, analyse = 0, factorise = 0, solve = 0, checks = 0, tensor = 0,
+         total = 0;
 };
 
 struct StaticSolveResult {

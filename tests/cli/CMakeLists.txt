@@ -52,3 +52,13 @@ add_test(NAME cli_plot_run
 set_tests_properties(cli_plot_run PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)
 add_test(NAME cli_plot_not_a_run COMMAND $<TARGET_FILE:granstiff> plot ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli_plot_not_a_run PROPERTIES PASS_REGULAR_EXPRESSION "granstiff plot: error: history .*history.h5")
+# granstiff solve with an iterative backend on the tiny scene's packing: the JSON names it.
+add_test(NAME cli_solve_iterative
+         COMMAND $<TARGET_FILE:granstiff> solve ${tiny_out}/isotropic.h5 --geometric off --solver iterative
+                 --tolerance 1e-6 --json)
+set_tests_properties(cli_solve_iterative PROPERTIES FIXTURES_REQUIRED cli_tiny
+  PASS_REGULAR_EXPRESSION "\"backend\": \"cg\".*\"converged\": true")
+add_test(NAME cli_solve_cg_refuses_nonsymmetric
+         COMMAND $<TARGET_FILE:granstiff> solve ${tiny_out}/isotropic.h5 --solver cg)
+set_tests_properties(cli_solve_cg_refuses_nonsymmetric PROPERTIES FIXTURES_REQUIRED cli_tiny
+  PASS_REGULAR_EXPRESSION "granstiff: error: .*cg needs a symmetric K")

@@ -35,3 +35,6 @@ target_link_libraries(stiff_local_modes_test PRIVATE stiff_test_support stiff de
 # DEM probes (libdem/probe.hpp) against the static solve and closed forms.
 granstiff_test(stiff_probe_test test_probe_vs_solve.cpp)
 target_link_libraries(stiff_probe_test PRIVATE stiff_test_support stiff dem)
+# The iterative backends against the direct ones.
+granstiff_test(stiff_iterative_test test_iterative.cpp)
+target_link_libraries(stiff_iterative_test PRIVATE stiff_test_support stiff dem)
