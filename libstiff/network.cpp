@@ -111,4 +111,22 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
   return net;
 }
 
+CapCount mark_sliding_at_cap(ContactNetwork& net, double cap_tolerance) {
+  if (!(cap_tolerance >= 0.0) || cap_tolerance >= 1.0) {
+    std::ostringstream msg;
+    msg << "contact network: cap tolerance " << cap_tolerance << " (must be in [0, 1))";
+    throw std::invalid_argument(msg.str());
+  }
+  CapCount count;
+  for (std::size_t c = 0; c < net.n_contacts(); ++c) {
+    count.flagged += net.sliding[c] != 0;
+    const double f_T = net.tangential_force[c].norm();
+    if (cap_tolerance > 0.0 && net.tangential_stiffness[c] > 0.0 && f_T > 0.0 &&
+        f_T >= (1.0 - cap_tolerance) * net.friction * net.normal_force[c])
+      net.sliding[c] = 1;
+    count.marked += net.sliding[c] != 0;
+  }
+  return count;
+}
+
 }  // namespace stiff

@@ -69,6 +69,19 @@ void add_contact(ContactNetwork& network, std::int32_t i, std::int32_t j, const 
 // the forces from the state, sliding flags from the history.
 ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindlin& law);
 
+// Which contacts count as sliding (at the Coulomb cap) in a network: by default the checkpoint's
+// per-contact flag, as the DEM left it. After a relaxation that flag is noisy: a contact that slid
+// on the path and relaxed to just below the cap is flagged sticking (on the 1k triaxial scene the
+// flagged fraction at star points varied from 0 to 0.3 between equivalent runs). With
+// `cap_tolerance` > 0 every contact with |f_T| >= (1 - cap_tolerance) mu f_N (and K_T > 0, f_T != 0)
+// is marked sliding as well (flags are only added, never removed). Returns how many contacts are
+// marked sliding afterwards. docs/stiffness.md "Which contacts are at the cap".
+struct CapCount {
+  std::size_t flagged = 0;  // sliding flag set before
+  std::size_t marked = 0;   // sliding flag set after
+};
+CapCount mark_sliding_at_cap(ContactNetwork& network, double cap_tolerance);
+
 // From a libdem checkpoint (dem::read_checkpoint): the law is Hertz–Mindlin of the checkpoint's
 // material with the state's current friction. Errors name the file.
 ContactNetwork read_network(const std::string& checkpoint_path);

@@ -52,4 +52,40 @@ TEST(CheckpointNetwork, MissingFileIsAnErrorNamingIt) {
   }
 }
 
+TEST(CapTolerance, MarksContactsJustBelowTheCapAndKeepsFlags) {
+  // Three contacts along x with |f_T| = 0.4 f_N (flagged), (1 - 1e-4) 0.4 f_N and 0.5 * 0.4 f_N.
+  stiff::ContactNetwork net;
+  net.friction = 0.4;
+  const double R = 1e-4;
+  net.cell = 10 * R * stiff::Mat3::Identity();
+  for (int p = 0; p < 4; ++p) {
+    net.position.push_back(stiff::Vec3(p * 1.99 * R, 5 * R, 5 * R));
+    net.radius.push_back(R);
+    net.id.push_back(p);
+  }
+  const double ratios[3] = {1.0, 1.0 - 1e-4, 0.5};
+  for (int c = 0; c < 3; ++c) {
+    stiff::ContactSprings s;
+    s.normal_force = 1.0;
+    s.normal_stiffness = 1e6;
+    s.tangential_stiffness = 1e6;
+    s.tangential_force = stiff::Vec3(0, ratios[c] * 0.4, 0);
+    s.sliding = c == 0;
+    stiff::add_contact(net, c, c + 1, stiff::Int3::Zero(), s);
+  }
+  stiff::ContactNetwork raw = net;
+  const auto none = stiff::mark_sliding_at_cap(raw, 0.0);
+  EXPECT_EQ(none.flagged, 1u);
+  EXPECT_EQ(none.marked, 1u);
+  stiff::ContactNetwork tight = net;
+  EXPECT_EQ(stiff::mark_sliding_at_cap(tight, 1e-6).marked, 1u);
+  stiff::ContactNetwork loose = net;
+  const auto count = stiff::mark_sliding_at_cap(loose, 1e-3);
+  EXPECT_EQ(count.flagged, 1u);
+  EXPECT_EQ(count.marked, 2u);
+  EXPECT_EQ(loose.sliding[1], 1);
+  EXPECT_EQ(loose.sliding[2], 0);
+  EXPECT_THROW(stiff::mark_sliding_at_cap(loose, -1.0), std::invalid_argument);
+}
+
 }  // namespace
