@@ -159,17 +159,17 @@ Motion contact_motion(const ContactNetwork& net, const DofMap& dofs, std::size_t
 // and the consistency counts against the assumed states.
 ColumnConsistency check_column(const ContactNetwork& net, const DofMap& dofs, const RattlerRemoval& rattlers,
                                const std::vector<std::uint8_t>& candidate, const std::vector<ContactState>& states,
-                               const Eigen::VectorXd& q, int m, double probe_strain,
+                               const Eigen::VectorXd& q, int m, double probe_strain, double sign,
                                std::vector<std::size_t>* violators) {
   ColumnConsistency cc;
   const Mat3 E = unit_strain(m);
   for (std::size_t c = 0; c < net.n_contacts(); ++c) {
     if (!rattlers.active_contact[c]) continue;
     const Motion mo = contact_motion(net, dofs, c, q, E);
-    const double dfN = -net.normal_stiffness[c] * net.normal[c].dot(mo.dl);
+    const double dfN = -sign * net.normal_stiffness[c] * net.normal[c].dot(mo.dl);
     if (net.normal_force[c] + probe_strain * dfN < 0) ++cc.n_opening;
     if (!candidate[c]) continue;
-    const double lambda = plastic_multiplier_rate(net, c, mo.dl, mo.theta_i, mo.theta_j);
+    const double lambda = sign * plastic_multiplier_rate(net, c, mo.dl, mo.theta_i, mo.theta_j);
     const double scale = net.tangential_stiffness[c] * mo.dl.norm() + 1e-300;
     const bool sliding = states[c] == ContactState::sliding;
     if (sliding) {
@@ -298,7 +298,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   if (opt.contacts == ContactMode::sliding) {
     for (int m = 0; m < 6; ++m) {
       std::vector<std::size_t> violators;
-      R.consistency[m] = check_column(net, dofs, rattlers, candidate, states, -solved.X.col(m), m, opt.probe_strain,
+      R.consistency[m] = check_column(net, dofs, rattlers, candidate, states, -solved.X.col(m), m, opt.probe_strain, opt.column_sign[m],
                                       opt.consistent ? &violators : nullptr);
       if (!opt.consistent || violators.empty()) continue;
       // Active-set iteration for this column: flip every violator, re-solve, until the assumed
@@ -313,7 +313,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         ++iterations;
         violators.clear();
         const Eigen::VectorXd q = -again.X.col(m);
-        ColumnConsistency cc = check_column(net, dofs, rattlers, candidate, col_states, q, m, opt.probe_strain, &violators);
+        ColumnConsistency cc = check_column(net, dofs, rattlers, candidate, col_states, q, m, opt.probe_strain, opt.column_sign[m], &violators);
         t0 = Clock::now();
         R.A.col(m) = again.assembly.stress_strain.col(m) - again.assembly.stress_dofs * again.X.col(m);
         R.A_affine.col(m) = again.assembly.stress_strain.col(m);

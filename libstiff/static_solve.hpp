@@ -28,6 +28,9 @@ struct SolveOptions {
   Backend backend = Backend::automatic;
   int max_active_set_iterations = 30;
   double probe_strain = 1e-6;  // amplitude at which opening contacts are counted
+  // Sense of column m's increment in the consistency check (+1: +eps^(m), -1: -eps^(m)); A's
+  // column is d sigma / d eps either way, only the active set it is the tangent of changes.
+  std::array<double, 6> column_sign = {1, 1, 1, 1, 1, 1};
 };
 
 // Whether the assumed slip states agree with the solved increment, for one strain column.
