@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "granstiff: measures the incremental stiffness tensor A_ijkl of stressed granular packings.\n"
       "simulate a scene (DEM) -> checkpoints; inspect a checkpoint; solve its contact network; probe it by DEM;\n"
-      "plot a run's path."};
+      "plot a run's path; pipeline: all of it for every star point, with a report."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(GRANSTIFF_VERSION_STRING));
   granstiff::register_simulate(app);
@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   granstiff::register_solve(app);
   granstiff::register_plot(app);
   granstiff::register_probe(app);
+  granstiff::register_pipeline(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -34,3 +34,13 @@ add_test(NAME cli_probe_json
 set_tests_properties(cli_probe_json PROPERTIES FIXTURES_REQUIRED cli_tiny TIMEOUT 300)
 add_test(NAME cli_probe_missing_file COMMAND $<TARGET_FILE:granstiff> probe /nonexistent/x.h5)
 set_tests_properties(cli_probe_missing_file PROPERTIES WILL_FAIL TRUE)
+
+# granstiff pipeline on the tiny triaxial scene (two seeds): results.csv / results.h5 / report.md,
+# reuse of current checkpoints, bad input refused.
+add_test(NAME cli_pipeline_tiny
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_pipeline.py $<TARGET_FILE:granstiff>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/tiny_triaxial.toml ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml
+                 ${PROJECT_BINARY_DIR}/test-scratch/cli-pipeline)
+set_tests_properties(cli_pipeline_tiny PROPERTIES TIMEOUT 300)
+add_test(NAME cli_pipeline_help COMMAND $<TARGET_FILE:granstiff> --help)
+set_tests_properties(cli_pipeline_help PROPERTIES PASS_REGULAR_EXPRESSION "pipeline")

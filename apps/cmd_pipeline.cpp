@@ -1,0 +1,313 @@
+// granstiff pipeline [SCENE] --out DIR [--quick] [--probes] [--seeds K] ...
+// Simulate the scene for K seeds (or reuse DIR's checkpoints when they are current), analyse every
+// star point (apps/pipeline_cases.cpp), collect the results (results.csv, results.h5) and write
+// DIR/report.md with its figures (apps/python/pipeline_report.py, run by Debian's python3).
+#include <omp.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <regex>
+#include <sstream>
+#include <stdexcept>
+
+#include "apps/commands.hpp"
+#include "apps/embedded_scenes.hpp"
+#include "apps/pipeline.hpp"
+#include "apps/progress.hpp"
+#include "libdem/simulation.hpp"
+
+namespace granstiff {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+struct PipelineArgs {
+  std::string scene, out;
+  bool quick = false, probes = false, fresh = false, report_only = false, no_report = false;
+  int seeds = 0, threads = 0;
+  double cap_tolerance = 1e-3;
+  std::vector<double> compare_tolerances = {0.0};
+};
+
+// Default number of seeds per embedded scene. The time goals (<= 15 min default, <= 2 min --quick on
+// the 2-core machine) are not met yet: the active-set iteration refactorises K per column and
+// iteration (~13 factorisations per sliding case on the quick scene); README "The main job".
+constexpr int default_seeds_reference = 2;
+constexpr int default_seeds_quick = 3;
+constexpr int default_seeds_other = 1;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// The scene text with [scene] seed = `seed` (the value replaced in place, comments kept; the
+// line added after [scene] when the scene has none).
+std::string with_seed(const std::string& text, std::uint64_t seed) {
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line, table;
+  bool done = false;
+  const std::regex table_re(R"(^\s*\[+\s*([A-Za-z_]+)\s*\]+)"), seed_re(R"(^(\s*seed\s*=\s*)([0-9]+)(.*)$)");
+  std::smatch m;
+  while (std::getline(in, line)) {
+    if (std::regex_search(line, m, table_re)) {
+      if (table == "scene" && !done) {  // leaving [scene] without a seed line: add one
+        out << "seed = " << seed << "\n";
+        done = true;
+      }
+      table = m[1];
+    } else if (table == "scene" && !done && std::regex_match(line, m, seed_re)) {
+      out << m[1] << seed << m[3] << "\n";
+      done = true;
+      continue;
+    }
+    out << line << "\n";
+  }
+  if (!done) throw std::runtime_error("pipeline: the scene has no [scene] table to set the seed in");
+  return out.str();
+}
+
+const dem::TriaxialStage* triaxial_stage(const dem::Scene& scene) {
+  const dem::TriaxialStage* t = nullptr;
+  for (const auto& s : scene.stages)
+    if (const auto* x = std::get_if<dem::TriaxialStage>(&s)) t = x;
+  return t;
+}
+
+fs::path star_path(const fs::path& dir, const dem::TriaxialStage& t, std::size_t k) {
+  return dir / (t.checkpoint + "-" + std::to_string(k) + ".h5");
+}
+
+bool all_star_points(const fs::path& dir, const dem::TriaxialStage& t) {
+  for (std::size_t k = 0; k < t.star_points.size(); ++k)
+    if (!fs::exists(star_path(dir, t, k))) return false;
+  return fs::exists(dir / "history.h5");
+}
+
+fs::path script_next_to_binary(const std::string& name) {
+  const fs::path exe = fs::read_symlink("/proc/self/exe");
+  const fs::path script = exe.parent_path() / name;
+  if (!fs::exists(script))
+    throw std::runtime_error("pipeline: the report script " + script.string() + " is missing (rebuild granstiff)");
+  return script;
+}
+
+void run_report_script(const fs::path& dir) {
+  const std::string python = "/usr/bin/python3", script = script_next_to_binary("granstiff_pipeline_report.py");
+  std::vector<std::string> args = {python, script, dir.string()};
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("pipeline: cannot start " + python);
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv(python.c_str(), argv.data());
+    std::fprintf(stderr, "granstiff: error: pipeline: cannot run %s (install python3-matplotlib, python3-h5py and "
+                         "python3-numpy: scripts/setup)\n", python.c_str());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    throw std::runtime_error("pipeline: the report script " + script + " failed (exit status " +
+                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+}
+
+void write_json(const fs::path& p, const json& j) {
+  const fs::path tmp = p.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << j.dump(2) << "\n";
+    if (!out) throw std::runtime_error("cannot write " + tmp.string());
+  }
+  fs::rename(tmp, p);
+}
+
+void run(const PipelineArgs& a) {
+  const auto t_start = Clock::now();
+  if (a.quick && !a.scene.empty()) throw std::runtime_error("pipeline: give a SCENE or --quick, not both");
+  // The scene: a file, or one of the embedded ones.
+  std::string text, path;
+  if (!a.scene.empty()) {
+    if (!fs::is_regular_file(a.scene)) throw std::runtime_error("pipeline: scene " + a.scene + ": no such file");
+    text = read_text(a.scene);
+    path = a.scene;
+  } else if (a.quick) {
+    text = embedded::quick_scene;
+    path = embedded::quick_scene_path;
+  } else {
+    text = embedded::reference_scene;
+    path = embedded::reference_scene_path;
+  }
+  const dem::Scene base = dem::parse_scene(text, path);
+  const dem::TriaxialStage* tri = triaxial_stage(base);
+  if (!tri || tri->star_points.empty())
+    throw std::runtime_error("pipeline: scene " + path + " has no triaxial stage with star points: nothing to analyse");
+  const int seeds = a.seeds > 0 ? a.seeds
+                    : a.scene.empty() ? (a.quick ? default_seeds_quick : default_seeds_reference)
+                                      : default_seeds_other;
+  const int threads = a.threads > 0 ? a.threads : base.threads;
+  if (threads > 0) omp_set_num_threads(threads);
+
+  const fs::path dir(a.out);
+  if (fs::exists(dir) && !fs::is_directory(dir))
+    throw std::runtime_error("pipeline: --out " + a.out + " exists and is not a directory");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("pipeline: --out " + a.out + ": cannot create the directory (" + ec.message() + ")");
+
+  if (a.report_only) {
+    if (!fs::exists(dir / "results.csv") || !fs::exists(dir / "pipeline.json"))
+      throw std::runtime_error("pipeline: --report-only: " + a.out + " has no results.csv / pipeline.json yet");
+    run_report_script(dir);
+    std::printf("report: %s\n", (dir / "report.md").c_str());
+    return;
+  }
+
+  pipeline::CaseSettings settings;
+  settings.cap_tolerance = a.cap_tolerance;
+  settings.compare_tolerances = a.compare_tolerances;
+  settings.probes = a.probes;
+  const auto cases = pipeline::case_list(settings);
+
+  json run_info = {{"scene_name", base.name},
+                   {"scene_path", path},
+                   {"embedded", a.scene.empty()},
+                   {"n_particles", base.count},
+                   {"diameter", base.diameter},
+                   {"material", {{"shear_modulus", base.material.shear_modulus},
+                                 {"poisson", base.material.poisson},
+                                 {"density", base.material.density}}},
+                   {"friction", tri->friction},
+                   {"pressure", tri->pressure},
+                   {"phi0", tri->phi0},
+                   {"star_points", tri->star_points},
+                   {"version", GRANSTIFF_VERSION_STRING},
+                   {"threads", omp_get_max_threads()},
+                   {"cap_tolerance", a.cap_tolerance},
+                   {"compare_tolerances", a.compare_tolerances},
+                   {"probes", a.probes},
+                   {"seeds", json::array()}};
+  json case_names = json::array();
+  for (const auto& c : cases)
+    case_names.push_back({{"name", c.name}, {"method", c.method}, {"contacts", c.contacts},
+                          {"direction", c.direction}, {"geometric", c.geometric}, {"consistent", c.consistent},
+                          {"cap_tolerance", c.cap_tolerance}, {"mu", c.mu}});
+  run_info["cases"] = case_names;
+
+  std::vector<pipeline::CaseResult> rows;
+  for (int i = 0; i < seeds; ++i) {
+    const std::uint64_t seed = base.seed + static_cast<std::uint64_t>(i);
+    const std::string seed_text = seed == base.seed ? text : with_seed(text, seed);
+    const dem::Scene scene = dem::parse_scene(seed_text, path);
+    const fs::path sdir = dir / ("seed-" + std::to_string(seed));
+    json sj = {{"seed", seed}, {"dir", sdir.filename().string()}};
+    // Reuse, resume, or simulate.
+    const bool same_scene = fs::exists(sdir / "scene.toml") && read_text(sdir / "scene.toml") == seed_text;
+    if (fs::exists(sdir / "scene.toml") && !same_scene) {
+      if (!a.fresh)
+        throw std::runtime_error("pipeline: " + (sdir / "scene.toml").string() +
+                                 " is another scene than " + path + " (seed " + std::to_string(seed) +
+                                 "): choose another --out, or pass --fresh to simulate anew into it");
+      for (const auto& e : fs::directory_iterator(sdir))
+        if (e.path().extension() == ".h5") fs::remove(e.path());
+    }
+    if (same_scene && all_star_points(sdir, *tri)) {
+      std::printf("seed %llu: reusing the checkpoints in %s (scene unchanged, all %zu star points present): not "
+                  "simulating\n", static_cast<unsigned long long>(seed), sdir.c_str(), tri->star_points.size());
+      sj["simulation"] = "reused";
+      sj["simulate_seconds"] = 0.0;
+    } else {
+      dem::SimulationOptions options;
+      options.resume = same_scene && fs::exists(sdir / "restart.h5");
+      std::printf("seed %llu: %s %s into %s\n", static_cast<unsigned long long>(seed),
+                  options.resume ? "resuming the interrupted simulation of" : "simulating", path.c_str(), sdir.c_str());
+      std::fflush(stdout);
+      ProgressBar bar;
+      options.progress = [&bar](double f, const std::string& s) { bar.update(f, s); };
+      const dem::SimulationResult r = dem::simulate(scene, sdir.string(), options);
+      bar.finish();
+      if (!all_star_points(sdir, *tri))
+        throw std::runtime_error("pipeline: " + sdir.string() + ": the simulation ended without all star points "
+                                 "(pass --fresh to simulate anew)");
+      std::printf("seed %llu: %lld steps in %.1f s\n", static_cast<unsigned long long>(seed),
+                  static_cast<long long>(r.steps), r.seconds);
+      sj["simulation"] = options.resume ? "resumed" : "simulated";
+      sj["simulate_seconds"] = r.seconds;
+      sj["steps"] = r.steps;
+    }
+    const auto t_analyse = Clock::now();
+    double read_total = 0;
+    for (std::size_t k = 0; k < tri->star_points.size(); ++k) {
+      double read_seconds = 0;
+      auto star_rows = pipeline::run_cases(star_path(sdir, *tri, k).string(), seed, cases, settings, &read_seconds);
+      read_total += read_seconds;
+      std::printf("seed %llu star %zu (gamma/Phi0 = %.3g):", static_cast<unsigned long long>(seed), k,
+                  star_rows.front().gamma_over_phi0);
+      for (const auto& r : star_rows) std::printf(" %s %.2fs", r.spec.name.c_str(), r.seconds);
+      std::printf("\n");
+      std::fflush(stdout);
+      for (auto& r : star_rows) rows.push_back(std::move(r));
+    }
+    sj["read_seconds"] = read_total;
+    sj["analyse_seconds"] = since(t_analyse);
+    run_info["seeds"].push_back(sj);
+  }
+  run_info["total_seconds_before_report"] = since(t_start);
+  pipeline::write_results_csv((dir / "results.csv").string(), rows);
+  pipeline::write_results_h5((dir / "results.h5").string(), rows, run_info);
+  write_json(dir / "pipeline.json", run_info);
+  if (!a.no_report) run_report_script(dir);
+  std::printf("results: %s, %s (%zu rows)\n", (dir / "results.csv").c_str(), (dir / "results.h5").c_str(), rows.size());
+  if (!a.no_report) std::printf("report: %s\n", (dir / "report.md").c_str());
+  std::printf("pipeline: %.1f s\n", since(t_start));
+}
+
+}  // namespace
+
+void register_pipeline(CLI::App& app) {
+  auto* cmd = app.add_subcommand(
+      "pipeline",
+      "Simulate a scene for one or more seeds (or reuse DIR's current checkpoints), analyse every star point "
+      "(static solves: frozen = mu 1 with prestress terms on and off, sliding loading and unloading with the "
+      "active-set iteration, sliding loading at other cap tolerances; DEM probes with --probes), collect "
+      "DIR/results.csv and DIR/results.h5 and write DIR/report.md with its figures. Without SCENE: the embedded "
+      "reference study (10,000 spheres); --quick: the embedded quick scene (1,000). docs/cli.md.");
+  auto a = std::make_shared<PipelineArgs>();
+  cmd->add_option("scene", a->scene, "Scene file (TOML) with a triaxial stage (default: the embedded reference study)");
+  cmd->add_option("--out", a->out, "Output directory: DIR/seed-<s>/ per packing, results.*, report.md, figures/")
+      ->required();
+  cmd->add_flag("--quick", a->quick, "Run the embedded quick scene (1,000 spheres) instead of the reference study");
+  cmd->add_flag("--probes", a->probes, "Also run the DEM probes (mu = 1 and the scene's mu, loading, strain 1e-6)");
+  cmd->add_option("--seeds", a->seeds,
+                  "Independent packings: seeds s, s+1, ... (default: 2 for the reference study, 3 for --quick, "
+                  "1 for a scene file)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--cap-tolerance", a->cap_tolerance,
+                  "Sliding cases: contacts with |f_T| >= (1 - TOL) mu f_N count as sliding, besides the DEM's flags "
+                  "(default 1e-3; 0: the flags only)")
+      ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--compare-tolerances", a->compare_tolerances,
+                  "Extra sliding-loading solves at these cap tolerances, comma-separated (default 0: the DEM's flags only)")
+      ->delimiter(',');
+  cmd->add_flag("--fresh", a->fresh, "Simulate anew into a DIR that holds another scene's run");
+  cmd->add_flag("--report-only", a->report_only, "Only rewrite report.md and the figures from DIR's results");
+  cmd->add_flag("--no-report", a->no_report, "Stop after results.csv / results.h5 (no Python)");
+  cmd->add_option("--threads", a->threads, "OpenMP threads (default: the scene's, else all cores)");
+  cmd->callback([a] { run(*a); });
+}
+
+}  // namespace granstiff

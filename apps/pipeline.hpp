@@ -1,0 +1,65 @@
+#pragma once
+// `granstiff pipeline` (apps/cmd_pipeline.cpp): the cases analysed at every star point
+// (pipeline_cases.cpp) and the files they are collected into (pipeline_results.cpp).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "libdem/checkpoint.hpp"
+#include "libstiff/tensor.hpp"
+
+namespace granstiff::pipeline {
+
+// One analysis of one star point: a static solve or a set of DEM probes.
+struct CaseSpec {
+  std::string name;            // frozen, frozen_geometric_off, sliding_loading, ...
+  std::string method;          // "static" or "probe"
+  std::string contacts;        // frozen | sliding (static); "mu=<x>" for probes
+  std::string direction;       // loading | unloading
+  bool geometric = true;       // prestress terms (static)
+  bool consistent = false;     // active-set iteration (static, sliding)
+  double cap_tolerance = 0;    // contacts with |f_T| >= (1 - tol) mu f_N also sliding (static, sliding); 0: flags
+  double mu = 0;               // probes: friction during the probes (0: the checkpoint's)
+  double strain = 1e-6;        // probes
+};
+
+struct CaseSettings {
+  double cap_tolerance = 1e-3;               // of the main sliding cases
+  std::vector<double> compare_tolerances;    // extra sliding-loading solves (0 = the raw flags)
+  bool probes = false;
+  double probe_strain = 1e-6;
+  double probe_tolerance = 1e-7;
+};
+
+std::vector<CaseSpec> case_list(const CaseSettings& settings);
+
+// One row of results.csv.
+struct CaseResult {
+  std::uint64_t seed = 0;
+  int star_index = 0;
+  double gamma_over_phi0 = 0, gamma = 0, pressure = 0, q = 0;  // of the star point (checkpoint metadata)
+  CaseSpec spec;
+  stiff::Matrix6 A = stiff::Matrix6::Zero();
+  nlohmann::json tensor;       // stiff::tensor_report_json(A)
+  nlohmann::json report;       // the full solve / probe report
+  std::size_t n_particles = 0, n_contacts = 0, n_active_contacts = 0, n_rattlers = 0;
+  std::size_t n_flagged = 0;   // contacts flagged sliding in the checkpoint
+  std::size_t n_sliding = 0;   // assumed sliding at the start of the solve (probes: at the cap)
+  double n_sliding_final = 0;  // mean over the six columns after the active-set iteration
+  bool converged = true;       // active set (static) / relaxation (probes)
+  int solves = 1;              // factorisations (static)
+  double residual = 0;
+  double seconds = 0;          // wall time of this case
+  double t_assembly = 0, t_factorisation = 0, t_solves = 0;  // static: phases (ordering included in factorisation)
+};
+
+// All cases of one star point checkpoint.
+std::vector<CaseResult> run_cases(const std::string& checkpoint_path, std::uint64_t seed,
+                                  const std::vector<CaseSpec>& cases, const CaseSettings& settings,
+                                  double* read_seconds);
+
+// results.csv / results.h5 (tables documented in docs/cli.md "pipeline").
+void write_results_csv(const std::string& path, const std::vector<CaseResult>& rows);
+void write_results_h5(const std::string& path, const std::vector<CaseResult>& rows, const nlohmann::json& run);
+
+}  // namespace granstiff::pipeline

@@ -1,0 +1,87 @@
+#!/usr/bin/python3
+"""End-to-end test of `granstiff pipeline` on the tiny triaxial scene (250 spheres, 3 star points).
+
+usage: check_pipeline.py GRANSTIFF TINY_TRIAXIAL_SCENE OTHER_SCENE SCRATCH_DIR
+- two seeds: results.csv has 2 x 3 x (cases) rows and the documented columns; results.h5 holds the same
+  table and every tensor; report.md names every star point and states the two claims;
+- a second run reuses the checkpoints (log line; the star checkpoints are not rewritten);
+- bad input (missing scene, scene without a triaxial stage, --out a file, DIR of another scene) is a
+  one-line error and a non-zero exit.
+"""
+import csv
+import os
+import shutil
+import subprocess
+import sys
+
+import h5py
+
+exe, scene, other_scene, scratch = sys.argv[1:5]
+out = os.path.join(scratch, "pipeline-tiny")
+shutil.rmtree(scratch, ignore_errors=True)
+os.makedirs(scratch)
+env = dict(os.environ, OMP_NUM_THREADS="1")
+
+
+def run(*args, ok=True):
+    p = subprocess.run([exe, "pipeline", *args], capture_output=True, text=True, env=env)
+    if ok and p.returncode != 0:
+        sys.exit(f"pipeline {args} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+    if not ok and p.returncode == 0:
+        sys.exit(f"pipeline {args} should have failed:\n{p.stdout}")
+    return p
+
+
+p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0,1e-2")
+assert p.stdout.count(": simulating") == 2, p.stdout
+stars, seeds = 3, [5, 6]
+cases = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_unloading",
+         "sliding_loading_flags", "sliding_loading_tol0.01"]
+with open(os.path.join(out, "results.csv"), newline="") as f:
+    rows = list(csv.DictReader(f))
+assert len(rows) == len(seeds) * stars * len(cases), len(rows)
+for col in ["seed", "star_index", "gamma_over_phi0", "case", "A1111", "A3333", "A1122", "A1133", "A3311", "A2323",
+            "A1212", "major_symmetry_defect", "ti_distance", "n_sliding", "wall_time", "cap_tolerance"]:
+    assert col in rows[0], (col, list(rows[0]))
+assert sorted({int(float(r["seed"])) for r in rows}) == seeds
+assert sorted({int(float(r["star_index"])) for r in rows}) == list(range(stars))
+assert {r["case"] for r in rows} == set(cases), {r["case"] for r in rows}
+for r in rows:
+    assert float(r["A3333"]) > 0 and float(r["A1111"]) > 0, r
+    if r["case"] == "frozen_geometric_off":
+        assert float(r["major_symmetry_defect"]) < 1e-8, r
+with h5py.File(os.path.join(out, "results.h5"), "r") as h:
+    assert h["table/case"].shape == (len(rows),)
+    assert h["seed-5/star-2/sliding_loading/A_mandel"].shape == (6, 6)
+    assert h["seed-6/star-0/frozen/A"].shape == (3, 3, 3, 3)
+    assert "run" in h.attrs and "report" in h["seed-5/star-1/frozen"].attrs
+report = open(os.path.join(out, "report.md")).read()
+for k in range(stars):
+    assert f"\n| {k} | " in report, f"star {k} missing from report.md"
+for text in ["μ = 1 (frozen)", "A1133 ≠ A3311", "accuracy hook", "## Timing", "figures/constants.png"]:
+    assert text in report, text
+for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tolerance.png", "path_q.png"]:
+    assert os.path.getsize(os.path.join(out, "figures", fig)) > 1000, fig
+
+# Reuse: the second run does not simulate, and leaves the star checkpoints as they were.
+star = os.path.join(out, "seed-5", "star-2.h5")
+mtime = os.stat(star).st_mtime_ns
+p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0")
+assert p.stdout.count("reusing the checkpoints") == 2 and ": simulating" not in p.stdout, p.stdout
+assert os.stat(star).st_mtime_ns == mtime
+p = run(scene, "--out", out, "--report-only")
+assert "report:" in p.stdout
+
+# Bad input.
+p = run("/nonexistent/scene.toml", "--out", out, ok=False)
+assert "granstiff: error: pipeline: scene /nonexistent/scene.toml: no such file" in p.stderr, p.stderr
+p = run(other_scene, "--out", os.path.join(scratch, "other"), ok=False)
+assert "has no triaxial stage" in p.stderr, p.stderr
+p = run(scene, "--out", os.path.join(out, "results.csv"), ok=False)
+assert "exists and is not a directory" in p.stderr, p.stderr
+os.makedirs(os.path.join(scratch, "changed", "seed-5"))
+with open(os.path.join(scratch, "changed", "seed-5", "scene.toml"), "w") as f:
+    f.write("[scene]\nname = 'something else'\n")
+p = run(scene, "--out", os.path.join(scratch, "changed"), ok=False)
+assert "is another scene" in p.stderr and "--fresh" in p.stderr, p.stderr
+print("pipeline: ok")
