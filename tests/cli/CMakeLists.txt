@@ -62,3 +62,13 @@ add_test(NAME cli_solve_cg_refuses_nonsymmetric
          COMMAND $<TARGET_FILE:granstiff> solve ${tiny_out}/isotropic.h5 --solver cg)
 set_tests_properties(cli_solve_cg_refuses_nonsymmetric PROPERTIES FIXTURES_REQUIRED cli_tiny
   PASS_REGULAR_EXPRESSION "granstiff: error: .*cg needs a symmetric K")
+
+# granstiff pipeline on the tiny triaxial scene (two seeds): results.csv / results.h5 / report.md,
+# reuse of current checkpoints, bad input refused.
+add_test(NAME cli_pipeline_tiny
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_pipeline.py $<TARGET_FILE:granstiff>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/tiny_triaxial.toml ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml
+                 ${PROJECT_BINARY_DIR}/test-scratch/cli-pipeline)
+set_tests_properties(cli_pipeline_tiny PROPERTIES TIMEOUT 300)
+add_test(NAME cli_pipeline_help COMMAND $<TARGET_FILE:granstiff> --help)
+set_tests_properties(cli_pipeline_help PROPERTIES PASS_REGULAR_EXPRESSION "pipeline")
