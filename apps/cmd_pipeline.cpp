@@ -35,14 +35,15 @@ struct PipelineArgs {
   bool quick = false, probes = false, fresh = false, report_only = false, no_report = false;
   int seeds = 0, threads = 0;
   double cap_tolerance = 1e-3;
-  std::vector<double> compare_tolerances = {0.0};
+  std::vector<double> compare_tolerances;  // none by default: each costs as much as the sliding case
 };
 
-// Default number of seeds per embedded scene. The time goals (<= 15 min default, <= 2 min --quick on
-// the 2-core machine) are not met yet: the active-set iteration refactorises K per column and
-// iteration (~13 factorisations per sliding case on the quick scene); README "The main job".
+// Default number of seeds per embedded scene: 2, the fewest that give a scatter. The time goals
+// (<= 15 min default, <= 2 min --quick on the 2-core machine) are not met for the default: the
+// active-set iteration refactorises K per column and iteration (~13 factorisations per sliding
+// case); --quick with 2 seeds takes about 2.5 min (README "The main job").
 constexpr int default_seeds_reference = 2;
-constexpr int default_seeds_quick = 3;
+constexpr int default_seeds_quick = 2;
 constexpr int default_seeds_other = 1;
 
 std::string read_text(const fs::path& p) {
@@ -293,7 +294,7 @@ void register_pipeline(CLI::App& app) {
   cmd->add_flag("--quick", a->quick, "Run the embedded quick scene (1,000 spheres) instead of the reference study");
   cmd->add_flag("--probes", a->probes, "Also run the DEM probes (mu = 1 and the scene's mu, loading, strain 1e-6)");
   cmd->add_option("--seeds", a->seeds,
-                  "Independent packings: seeds s, s+1, ... (default: 2 for the reference study, 3 for --quick, "
+                  "Independent packings: seeds s, s+1, ... (default: 2 for the reference study and for --quick, "
                   "1 for a scene file)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--cap-tolerance", a->cap_tolerance,
@@ -301,7 +302,7 @@ void register_pipeline(CLI::App& app) {
                   "(default 1e-3; 0: the flags only)")
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--compare-tolerances", a->compare_tolerances,
-                  "Extra sliding-loading solves at these cap tolerances, comma-separated (default 0: the DEM's flags only)")
+                  "Extra sliding-loading solves at these cap tolerances, comma-separated (0: the DEM's flags only; default none)")
       ->delimiter(',');
   cmd->add_flag("--fresh", a->fresh, "Simulate anew into a DIR that holds another scene's run");
   cmd->add_flag("--report-only", a->report_only, "Only rewrite report.md and the figures from DIR's results");
