@@ -270,8 +270,9 @@ TEST(ProbeVsSolve, ZeroIncrementProbeRemovesTheDrift) {
 // (mu = 0.4) reverse the path, those contacts stick, and A is nearly major-symmetric, close to
 // the frozen solve; loading probes keep many of them sliding and major symmetry is lost.
 
-TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
-  const double mu = 0.4;
+// 500 spheres compressed frictionless to 976 kPa, then at mu = 0.4 compressed axially for 1000
+// steps at a constant rate with the lateral stresses held: contacts that slid are on the cap.
+dem::Engine sheared_packing(double mu) {
   const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
   dem::Engine e = run(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
   e.set_friction(mu);
@@ -281,6 +282,12 @@ TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
   axial.stress = dem::Vec3::Constant(-reference_pressure);
   axial.strain_rate = dem::Vec3(0, 0, -200.0);
   for (int k = 0; k < 1000; ++k) e.step(axial);
+  return e;
+}
+
+TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
+  const double mu = 0.4;
+  dem::Engine e = sheared_packing(mu);
   std::printf("  triaxial path: eps33 = %.2e, sigma33 / sigma11 = %.3f\n", e.state().strain(2, 2),
               e.stress()(2, 2) / e.stress()(0, 0));
 
@@ -334,15 +341,7 @@ TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
 // finite probe pushes onto it, which the printout counts.
 TEST(ProbeVsSolve, SlidingLoadingMatchesTheSolveOnTheProbesSlidingSet) {
   const double mu = 0.4;
-  const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
-  dem::Engine e = run(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
-  e.set_friction(mu);
-  e.initialise_forces();
-  dem::ServoTargets axial;
-  axial.stress_controlled = {true, true, false};
-  axial.stress = dem::Vec3::Constant(-reference_pressure);
-  axial.strain_rate = dem::Vec3(0, 0, -200.0);
-  for (int k = 0; k < 1000; ++k) e.step(axial);
+  dem::Engine e = sheared_packing(mu);
 
   const auto lo = probe(e, 1e-7, 1e-8, dem::ProbeDirection::loading);
   const stiff::ContactNetwork base = stiff::network_from_state(lo.start, e.law());
