@@ -35,6 +35,7 @@ struct PipelineArgs {
   bool quick = false, probes = false, fresh = false, report_only = false, no_report = false;
   int seeds = 0, threads = 0;
   double cap_tolerance = 1e-3;
+  double sliding_tolerance = 1e-10;
   std::vector<double> compare_tolerances;  // none by default: each costs as much as the sliding case
 };
 
@@ -181,6 +182,7 @@ void run(const PipelineArgs& a) {
   pipeline::CaseSettings settings;
   settings.cap_tolerance = a.cap_tolerance;
   settings.compare_tolerances = a.compare_tolerances;
+  settings.sliding_iterative_tolerance = a.sliding_tolerance;
   settings.probes = a.probes;
   const auto cases = pipeline::case_list(settings);
 
@@ -199,6 +201,7 @@ void run(const PipelineArgs& a) {
                    {"version", GRANSTIFF_VERSION_STRING},
                    {"threads", omp_get_max_threads()},
                    {"cap_tolerance", a.cap_tolerance},
+                   {"sliding_iterative_tolerance", a.sliding_tolerance},
                    {"compare_tolerances", a.compare_tolerances},
                    {"probes", a.probes},
                    {"seeds", json::array()}};
@@ -301,6 +304,10 @@ void register_pipeline(CLI::App& app) {
                   "Sliding cases: contacts with |f_T| >= (1 - TOL) mu f_N count as sliding, besides the DEM's flags "
                   "(default 1e-3; 0: the flags only)")
       ->check(CLI::Range(0.0, 0.5));
+  cmd->add_option("--sliding-tolerance", a->sliding_tolerance,
+                  "Sliding cases: BiCGSTAB (block Jacobi) to this relative residual (default 1e-10: A to ~1e-11, 1.4-4x "
+                  "faster than UMFPACK in their active-set iteration); 0: UMFPACK")
+      ->check(CLI::Range(0.0, 1e-2));
   cmd->add_option("--compare-tolerances", a->compare_tolerances,
                   "Extra sliding-loading solves at these cap tolerances, comma-separated (0: the DEM's flags only; default none)")
       ->delimiter(',');

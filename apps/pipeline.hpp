@@ -19,6 +19,7 @@ struct CaseSpec {
   bool geometric = true;       // prestress terms (static)
   bool consistent = false;     // active-set iteration (static, sliding)
   double cap_tolerance = 0;    // contacts with |f_T| >= (1 - tol) mu f_N also sliding (static, sliding); 0: flags
+  double iterative_tolerance = 0;  // > 0: BiCGSTAB (block Jacobi) to this relative residual instead of UMFPACK
   double mu = 0;               // probes: friction during the probes (0: the checkpoint's)
   double strain = 1e-6;        // probes
 };
@@ -26,6 +27,12 @@ struct CaseSpec {
 struct CaseSettings {
   double cap_tolerance = 1e-3;               // of the main sliding cases
   std::vector<double> compare_tolerances;    // extra sliding-loading solves (0 = the raw flags)
+  // The sliding cases' solver: BiCGSTAB to this tolerance (0: UMFPACK). Their active-set
+  // iteration solves K anew for every column and iteration (~20 solves per case), and BiCGSTAB
+  // with block Jacobi is 1.4x (1k spheres) to 4x (10k) faster than UMFPACK's factorisation at an
+  // error of ~1e-11 in A (bench_stiff_accuracy). The frozen cases stay direct: their condition
+  // estimate is the check on collective floppy modes, which the iteration cannot give.
+  double sliding_iterative_tolerance = 1e-10;
   bool probes = false;
   double probe_strain = 1e-6;
   double probe_tolerance = 1e-7;

@@ -58,6 +58,8 @@ std::vector<CaseSpec> case_list(const CaseSettings& s) {
   for (double tol : s.compare_tolerances)
     if (tol != s.cap_tolerance)
       cases.push_back(static_case("sliding_loading_" + tolerance_name(tol), "sliding", "loading", true, true, tol));
+  for (CaseSpec& c : cases)
+    if (c.contacts == "sliding") c.iterative_tolerance = s.sliding_iterative_tolerance;
   if (s.probes) {
     for (double mu : {1.0, 0.0}) {
       CaseSpec c;
@@ -109,6 +111,10 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       o.direction = stiff::parse_direction(spec.direction);
       o.geometric = spec.geometric;
       o.consistent = spec.consistent;
+      if (spec.iterative_tolerance > 0) {
+        o.backend = stiff::Backend::bicgstab;
+        o.iterative.tolerance = spec.iterative_tolerance;
+      }
       // The active set of each column is that of the increment's sense in the probes' convention:
       // loading +11 +22 -33 +23 +13 +12 (continuing the triaxial path), unloading the reverse.
       for (int m = 0; m < 6; ++m) o.column_sign[m] = dem::probe_sign(dem::parse_probe_direction(spec.direction), m);
