@@ -45,7 +45,7 @@ def main():
     fig, ax = plt.subplots(figsize=(7, 4.8))
     for m in methods:
         pts = sorted((r["seconds"], max(r["error"], floor)) for r in rows if r["method"] == m)
-        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-" if len(pts) > 1 else "s", ms=4, label=m)
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o", ms=4, alpha=0.8, label=m)
     ax.set_xlabel("wall time [s]")
     ax.set_ylabel(r"error $\|A - A_{ref}\| / \|A_{ref}\|$  [1]")
     ax.set_title(a.title)
