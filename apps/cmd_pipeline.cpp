@@ -35,7 +35,7 @@ struct PipelineArgs {
   bool quick = false, probes = false, fresh = false, report_only = false, no_report = false;
   int seeds = 0, threads = 0;
   double cap_tolerance = 1e-3;
-  double sliding_tolerance = 1e-10;
+  double sliding_tolerance = 0;
   std::vector<double> compare_tolerances;  // none by default: each costs as much as the sliding case
 };
 
@@ -305,8 +305,8 @@ void register_pipeline(CLI::App& app) {
                   "(default 1e-3; 0: the flags only)")
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--sliding-tolerance", a->sliding_tolerance,
-                  "Sliding cases: BiCGSTAB (block Jacobi) to this relative residual (default 1e-10: A to ~1e-11, 1.4-4x "
-                  "faster than UMFPACK in their active-set iteration); 0: UMFPACK")
+                  "Sliding cases: BiCGSTAB (block Jacobi) to this relative residual, e.g. 1e-10 (A to ~1e-11 of UMFPACK, "
+                  "2x faster at small shear, far slower near the plateau where K is nearly singular); default 0: UMFPACK")
       ->check(CLI::Range(0.0, 1e-2));
   cmd->add_option("--compare-tolerances", a->compare_tolerances,
                   "Extra sliding-loading solves at these cap tolerances, comma-separated (0: the DEM's flags only; default none)")

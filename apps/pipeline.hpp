@@ -27,12 +27,11 @@ struct CaseSpec {
 struct CaseSettings {
   double cap_tolerance = 1e-3;               // of the main sliding cases
   std::vector<double> compare_tolerances;    // extra sliding-loading solves (0 = the raw flags)
-  // The sliding cases' solver: BiCGSTAB to this tolerance (0: UMFPACK). Their active-set
-  // iteration solves K anew for every column and iteration (~20 solves per case), and BiCGSTAB
-  // with block Jacobi is 1.4x (1k spheres) to 4x (10k) faster than UMFPACK's factorisation at an
-  // error of ~1e-11 in A (bench_stiff_accuracy). The frozen cases stay direct: their condition
-  // estimate is the check on collective floppy modes, which the iteration cannot give.
-  double sliding_iterative_tolerance = 1e-10;
+  // The sliding cases' solver: BiCGSTAB (block Jacobi) to this tolerance, 0: UMFPACK. Opt-in: it
+  // matches UMFPACK to 2e-11 and is 2x faster at small shear (quick star 3), but near the
+  // plateau (gamma/Phi0 = 2, hundreds of sliding contacts) K is nearly singular and BiCGSTAB ran
+  // to its iteration cap in every active-set solve: > 150 s against UMFPACK's ~40 s.
+  double sliding_iterative_tolerance = 0;
   bool probes = false;
   double probe_strain = 1e-6;
   double probe_tolerance = 1e-7;
