@@ -78,7 +78,10 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
                   StageReport& report) {
   State& state = engine.mutable_state();
   const auto n_star = static_cast<std::int64_t>(stage.star_points.size());
-  if (state.stage_step == 0) {
+  // Once per stage: a star point at gamma = 0 is written (with its restart) at stage_step 0 too,
+  // and resuming from it must not set the stage up again (initialise_forces re-carries the
+  // tangential forces, which is not bitwise idempotent).
+  if (state.stage_step == 0 && state.star_index == 0) {
     engine.set_friction(stage.friction);
     engine.initialise_forces();
     // Strains are measured from the isotropic state the test starts from.

@@ -101,15 +101,21 @@ TEST(KillResume, StarPointsBitwiseIdenticalToAnUninterruptedRun) {
   const unsigned seed = std::random_device{}();
   std::printf("  uninterrupted run %.2f s; kill seed %u\n", whole.count() * 1e-6, seed);
   std::mt19937 rng(seed);
-  std::uniform_int_distribution<long> when(1000, whole.count() / 3);
+  // A run that finishes before its second kill (the machine got faster than during the
+  // uninterrupted run) is done again from scratch with shorter delays.
   int kills = 0;
-  bool finished = run_and_kill({granstiff, "simulate", scene, "--out", killed.string()}, std::chrono::microseconds(when(rng)));
-  kills += !finished;
-  while (!finished && kills < 8) {
-    finished = run_and_kill({granstiff, "simulate", scene, "--resume", killed.string()}, std::chrono::microseconds(when(rng)));
+  for (long longest = whole.count() / 3; kills < 2 && longest >= 2000; longest /= 2) {
+    fs::remove_all(killed);
+    kills = 0;
+    std::uniform_int_distribution<long> when(1000, longest);
+    bool finished = run_and_kill({granstiff, "simulate", scene, "--out", killed.string()}, std::chrono::microseconds(when(rng)));
     kills += !finished;
+    while (!finished && kills < 8) {
+      finished = run_and_kill({granstiff, "simulate", scene, "--resume", killed.string()}, std::chrono::microseconds(when(rng)));
+      kills += !finished;
+    }
+    if (!finished) ASSERT_EQ(run({granstiff, "simulate", scene, "--resume", killed.string()}), 0) << log_text();
   }
-  if (!finished) ASSERT_EQ(run({granstiff, "simulate", scene, "--resume", killed.string()}), 0) << log_text();
   std::printf("  killed %d times, then finished\n", kills);
   EXPECT_GE(kills, 2);
 

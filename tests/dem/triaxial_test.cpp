@@ -13,6 +13,8 @@
 #include "libdem/checkpoint.hpp"
 #include "libdem/history.hpp"
 #include "libdem/simulation.hpp"
+#include "libdem/stages.hpp"
+#include "tests/dem/engine_helpers.hpp"
 
 using namespace dem;
 namespace fs = std::filesystem;
@@ -117,4 +119,28 @@ TEST(Triaxial, BadStarPointsAndStageOrderAreNamed) {
   const std::string head = good.substr(0, good.find("[[stage]]\nkind = \"compress\""));
   const std::string tail = good.substr(good.find("[[stage]]\nkind = \"triaxial\""));
   EXPECT_THAT(scene_error(head + tail), HasSubstr("needs a compress stage before it"));
+}
+
+// A star point at gamma = 0 is reached at the stage's first step, so its checkpoint (and the
+// restart written with it) has stage_step 0: resuming from it must not set the stage up again.
+// (It did once: the kill -9 test caught it about one run in ten.)
+TEST(Triaxial, ResumeFromTheFirstStarPointIsBitExact) {
+  const Scene scene = read_scene(std::string(GRANSTIFF_SOURCE_DIR) + "/tests/cli/tiny_triaxial.toml");
+  ASSERT_EQ(std::get<TriaxialStage>(scene.stages.back()).star_points.front(), 0.0);
+  const fs::path file = fs::path(GRANSTIFF_BINARY_DIR) / "test-scratch" / "triaxial-star0.h5";
+  fs::create_directories(file.parent_path());
+  Engine straight = make_engine(scene, generate_gas(scene));
+  RunHooks hooks;
+  std::int64_t star0_stage_step = -1;
+  hooks.star_checkpoint = [&](const State& s, const std::string& label, const StarPoint&) {
+    if (label != "star-0") return;
+    star0_stage_step = s.stage_step;
+    write_checkpoint(file.string(), s, measure(s), CheckpointMeta{});
+  };
+  ASSERT_TRUE(run_scene(scene, straight, hooks));
+  EXPECT_EQ(star0_stage_step, 0);
+  Engine resumed = make_engine(scene, read_checkpoint(file.string()).state);
+  ASSERT_TRUE(run_scene(scene, resumed, {}));
+  EXPECT_EQ(straight.state().step, resumed.state().step);
+  expect_bitwise_equal(straight.state(), resumed.state());
 }
