@@ -471,11 +471,12 @@ def main():
         with open(acc) as f:
             L += ["", f.read().rstrip(), ""]
     else:
-        L += ["", "Not measured in this run. The accuracy-vs-time benchmark (`bench/stiff_accuracy`, in "
-              "progress) compares the static solve with DEM probes of several strain sizes and tolerances on one "
-              "checkpoint. Run it on one star point of this run (e.g. `seed-<s>/star-4.h5`), save its markdown "
-              "table as `accuracy.md` in this directory, and rewrite the report with "
-              "`granstiff pipeline [SCENE] --out DIR --report-only` (nothing is re-simulated or re-solved).", ""]
+        L += ["", "Not measured in this run. `bench/accuracy.sh CHECKPOINT DIR` measures it on one star point "
+              "(e.g. `bench/accuracy.sh DIR/seed-<s>/star-1.h5 DIR`): the affine estimate, the direct and the "
+              "iterative static solves at tolerances 1e-2 to 1e-10, and DEM probe sets at several strain sizes and "
+              "relaxation tolerances, as one table and one figure in `DIR/accuracy.md`; then "
+              "`granstiff pipeline [SCENE] --out DIR --report-only` rewrites this report with it (nothing is "
+              "re-simulated or re-solved).", ""]
     L += ["## Timing", ""] + timing_lines(rows, run) + [""]
     L += ["## Files", "",
           "- `results.csv`: one row per seed × star point × case (columns in docs/cli.md \"pipeline\").",
