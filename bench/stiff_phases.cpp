@@ -41,6 +41,7 @@
 #include "libstiff/rattlers.hpp"
 #include "libstiff/solvers.hpp"
 #include "libstiff/static_solve.hpp"
+#include "bench/child_pipe.hpp"
 #include "bench/prepared_system.hpp"
 
 extern "C" {
@@ -257,22 +258,11 @@ bool run_config(const std::string& checkpoint, int cells, const Config& cfg, int
   std::vector<Record> recs;
   Record rec;
   for (int k = 0; k < repeats; ++k) {
-    std::size_t got = 0;
-    while (got < sizeof(Record)) {
-      const ssize_t n = read(fd[0], reinterpret_cast<char*>(rec.data()) + got, sizeof(Record) - got);
-      if (n <= 0) break;
-      got += static_cast<std::size_t>(n);
-    }
-    if (got < sizeof(Record)) break;
+    if (bench::read_fully(fd[0], rec.data(), sizeof(Record)) < sizeof(Record)) break;
     recs.push_back(rec);
   }
   char desc[1024] = {};
-  std::size_t got = 0;
-  while (got < sizeof desc) {
-    const ssize_t n = read(fd[0], desc + got, sizeof desc - got);
-    if (n <= 0) break;
-    got += static_cast<std::size_t>(n);
-  }
+  bench::read_fully(fd[0], desc, sizeof desc);
   close(fd[0]);
   int status = 0;
   struct rusage ru {};

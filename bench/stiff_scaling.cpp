@@ -29,6 +29,7 @@
 #include "libstiff/rattlers.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
+#include "bench/child_pipe.hpp"
 #include "bench/prepared_system.hpp"
 
 
@@ -184,12 +185,7 @@ bool run(const std::string& path, const std::array<int, 3>& n, bool full, bool g
     _exit(ok ? 0 : 2);
   }
   close(fd[1]);
-  std::size_t got = 0;
-  while (got < sizeof out) {
-    const ssize_t k = read(fd[0], reinterpret_cast<char*>(&out) + got, sizeof out - got);
-    if (k <= 0) break;
-    got += static_cast<std::size_t>(k);
-  }
+  const std::size_t got = bench::read_fully(fd[0], &out, sizeof out);
   close(fd[0]);
   int status = 0;
   struct rusage ru {};

@@ -95,17 +95,16 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
   RunHooks hooks;
   hooks.history_row = [&](const Observables& o) { history.append(o); };
   hooks.restart_checkpoint = save_restart;
-  hooks.stage_checkpoint = [&](const State& state, const std::string& label) {
-    const fs::path path = dir / (label + ".h5");
-    write_checkpoint(path.string(), state, measure(state), meta_for(scene, label));
-    result.checkpoints.push_back(path.string());
-    save_restart(state);
-  };
-  hooks.star_checkpoint = [&](const State& state, const std::string& label, const StarPoint& star) {
+  // A labelled checkpoint (a stage's end, or a star point), then the restart point beside it.
+  auto save_labelled = [&](const State& state, const std::string& label, const std::optional<StarPoint>& star) {
     const fs::path path = dir / (label + ".h5");
     write_checkpoint(path.string(), state, measure(state), meta_for(scene, label, star));
     result.checkpoints.push_back(path.string());
     save_restart(state);
+  };
+  hooks.stage_checkpoint = [&](const State& state, const std::string& label) { save_labelled(state, label, {}); };
+  hooks.star_checkpoint = [&](const State& state, const std::string& label, const StarPoint& star) {
+    save_labelled(state, label, star);
   };
   hooks.progress = options.progress;
   hooks.stage_report = [&](const StageReport& r) { result.stages.push_back(r); };

@@ -21,6 +21,14 @@ Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law);
 
 double mean_diameter(const Particles& p);
 
+// One step with the cell held still (hold_cell) or ramped at the rate stored in
+// state.servo.strain_rate (ramp_strain), which stays stored until the stage's next check.
+void step_held_or_ramped(Engine& engine);
+
+// After every step of a stage: the history row and the restart checkpoint when their intervals
+// say so; true if hooks.stop asks to stop here.
+bool after_step(const Scene& scene, const State& state, const RunHooks& hooks);
+
 // False if the run was stopped by hooks.stop before the stage finished.
 bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks,
                   StageReport& report);

@@ -203,18 +203,9 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
                                                     scene.material.density, stage.pressure));
       engine.step(servo);
     } else {
-      ServoTargets fixed;
-      fixed.stress_controlled = {false, false, false};
-      fixed.strain_rate = state.servo.mode == ramp_strain ? Vec3(state.servo.strain_rate.diagonal()) : Vec3::Zero();
-      const Mat3 kept = state.servo.strain_rate;
-      engine.step(fixed);
-      state.servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
+      step_held_or_ramped(engine);
     }
-    if (hooks.history_row && state.step % scene.history_interval == 0) hooks.history_row(measure(state));
-    if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 &&
-        state.step % scene.checkpoint_interval == 0)
-      hooks.restart_checkpoint(state);
-    if (hooks.stop && hooks.stop(state)) return false;
+    if (after_step(scene, state, hooks)) return false;
   }
   if (hooks.history_row) hooks.history_row(measure(state));
   return true;
@@ -234,6 +225,23 @@ Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law) {
     C += kr2 * n2 * n2.transpose();
   }
   return C / state.cell.volume();
+}
+
+void step_held_or_ramped(Engine& engine) {
+  State& state = engine.mutable_state();
+  ServoTargets fixed;
+  fixed.stress_controlled = {false, false, false};
+  fixed.strain_rate = state.servo.mode == ramp_strain ? Vec3(state.servo.strain_rate.diagonal()) : Vec3::Zero();
+  const Mat3 kept = state.servo.strain_rate;
+  engine.step(fixed);
+  state.servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
+}
+
+bool after_step(const Scene& scene, const State& state, const RunHooks& hooks) {
+  if (hooks.history_row && state.step % scene.history_interval == 0) hooks.history_row(measure(state));
+  if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 && state.step % scene.checkpoint_interval == 0)
+    hooks.restart_checkpoint(state);
+  return hooks.stop && hooks.stop(state);
 }
 
 double mean_diameter(const Particles& p) {

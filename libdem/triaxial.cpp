@@ -87,7 +87,6 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
     // Strains are measured from the isotropic state the test starts from.
     state.reference_cell = state.cell.H;
     state.strain = Mat3::Zero();
-    state.star_index = 0;
     state.servo.mode = stage.star_points.front() <= 0 ? hold_cell : shear_axially;
     state.servo.strain_rate = Mat3::Zero();
   }
@@ -150,23 +149,14 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
         engine.step(t);
         break;
       }
-      default: {
-        ServoTargets fixed;
-        fixed.stress_controlled = {false, false, false};
-        fixed.strain_rate = state.servo.mode == ramp_strain ? Vec3(state.servo.strain_rate.diagonal()) : Vec3::Zero();
-        const Mat3 kept = state.servo.strain_rate;
-        engine.step(fixed);
-        state.servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
-      }
+      default:
+        step_held_or_ramped(engine);
     }
     if (state.servo.mode == shear_axially && shear_strain(state.strain) >= next_star * stage.phi0) {
       state.servo.mode = hold_cell;  // star point reached: relax, checked from the next interval on
       state.servo.strain_rate = Mat3::Zero();
     }
-    if (hooks.history_row && state.step % scene.history_interval == 0) hooks.history_row(measure(state));
-    if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 && state.step % scene.checkpoint_interval == 0)
-      hooks.restart_checkpoint(state);
-    if (hooks.stop && hooks.stop(state)) return false;
+    if (after_step(scene, state, hooks)) return false;
     if (state.servo.mode == shear_axially && hooks.progress && state.stage_step % equilibrium_check_interval == 0) {
       const double g = shear_strain(state.strain) / stage.phi0;
       std::ostringstream status;

@@ -86,7 +86,11 @@ def main():
     p_target = stars[0]["pressure"] if stars else np.median(h["pressure"][m])
     written = []
 
-    def save(fig, name):
+    def save(fig, ax, name, ylabel, xlabel=r"$\gamma/\Phi_0$", which="major"):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3, which=which)
+        ax.legend()
         path = os.path.join(out, name)
         fig.tight_layout()
         fig.savefig(path + ".tmp.png", dpi=120)
@@ -99,44 +103,29 @@ def main():
     ax.plot(g, h["q_normal"][m] / 1e3, "--", label="q$_N$ (normal forces)")
     ax.plot(g, h["q_tangential"][m] / 1e3, ":", label="q$_T$ (tangential forces)")
     mark_stars(ax, stars, "q", 1e-3)
-    ax.set_xlabel(r"$\gamma/\Phi_0$   ($\gamma = -(\varepsilon_{33}-\varepsilon_{11})/2$, $\Phi_0$ = %.3g)" % phi0)
-    ax.set_ylabel("deviatoric stress q = $-(\\sigma_{33}-\\sigma_{11})/2$  [kPa]")
     ax.set_title("Triaxial test at constant pressure")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    save(fig, "path_q.png")
+    save(fig, ax, "path_q.png", "deviatoric stress q = $-(\\sigma_{33}-\\sigma_{11})/2$  [kPa]",
+         xlabel=r"$\gamma/\Phi_0$   ($\gamma = -(\varepsilon_{33}-\varepsilon_{11})/2$, $\Phi_0$ = %.3g)" % phi0)
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(g, h["coordination"][m], "-", label="k (all particles)")
     ax.plot(g, h["coordination_no_rattlers"][m], "--", label="k (rattlers excluded)")
     mark_stars(ax, stars, "k")
-    ax.set_xlabel(r"$\gamma/\Phi_0$")
-    ax.set_ylabel("coordination number k  [contacts per particle]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    save(fig, "path_k.png")
+    save(fig, ax, "path_k.png", "coordination number k  [contacts per particle]")
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(g, h["pressure"][m] / 1e3, "-", label="p")
     ax.axhspan(0.99 * p_target / 1e3, 1.01 * p_target / 1e3, color="g", alpha=0.12, label="target ±1%")
     mark_stars(ax, stars, "pressure", 1e-3)
-    ax.set_xlabel(r"$\gamma/\Phi_0$")
-    ax.set_ylabel("mean pressure p = $-$tr$\\sigma$/3  [kPa]")
-    ax.grid(alpha=0.3)
-    ax.legend()
-    save(fig, "path_p.png")
+    save(fig, ax, "path_p.png", "mean pressure p = $-$tr$\\sigma$/3  [kPa]")
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     shearing = h["inertial_number"][m] > 0
     ax.semilogy(g[shearing], h["inertial_number"][m][shearing], ".", ms=3, label="inertial number I")
     ee = np.maximum(h["elastic_energy"][m], 1e-300)
     ax.semilogy(g, h["kinetic_energy"][m] / ee, ".", ms=3, label="kinetic / elastic energy")
-    ax.set_xlabel(r"$\gamma/\Phi_0$")
-    ax.set_ylabel("[1]")
     ax.set_title("Is the path quasi-static?")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
-    save(fig, "path_quasistatic.png")
+    save(fig, ax, "path_quasistatic.png", "[1]", which="both")
 
     for path in written:
         print(path)

@@ -2,10 +2,34 @@
 
 #include <cmath>
 
+#include <chrono>
+#include <cstdio>
+
 #include "libdem/forces.hpp"
+#include "libdem/stages.hpp"
 #include "libdem/neighbours.hpp"
+#include "tests/dem/small_scene.hpp"
 
 namespace stiff_test {
+
+std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax) {
+  std::string t = dem::small_scene_text(count, pressure, friction, "fire", ufr_relax);
+  const std::string key = "unbalanced_force_ratio = " + std::to_string(ufr_relax);
+  t.replace(t.find(key), key.size(), "unbalanced_force_ratio = " + std::to_string(ufr_compress));  // compress's
+  return t;
+}
+
+dem::Engine run_scene_text(const std::string& text) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const dem::Scene scene = dem::parse_scene(text, "x.toml");
+  dem::Engine engine = dem::make_engine(scene, dem::generate_gas(scene));
+  if (!dem::run_scene(scene, engine, {})) throw std::runtime_error("run_scene_text: the scene did not finish");
+  std::printf("  packing: %zu spheres, %lld steps, %.1f s\n", engine.state().particles.size(),
+              static_cast<long long>(engine.state().step),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  return engine;
+}
+
 
 dem::HertzMindlin glass(double friction) { return dem::HertzMindlin::of(dem::Material{}, friction); }
 

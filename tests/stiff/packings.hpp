@@ -5,7 +5,10 @@
 #include <random>
 #include <vector>
 
+#include <string>
+
 #include "libdem/contact_law.hpp"
+#include "libdem/engine.hpp"
 #include "libdem/state.hpp"
 
 namespace stiff_test {
@@ -58,4 +61,12 @@ struct Relaxed {
 };
 Relaxed relax_newton(const dem::State& state, const dem::HertzMindlin& law, int max_iterations = 20,
                      double tolerance = 1e-11);
+// The small scene of tests/dem/small_scene.hpp with its own equilibrium target for each stage:
+// the frictionless compress stage only needs to be jammed near the target (1e-2, as in
+// data/scenes/quick.toml), the relax stage settles the packing.
+std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax);
+
+// Runs a scene given as text from its gas to the end, and prints its size, steps and time.
+dem::Engine run_scene_text(const std::string& text);
+
 }  // namespace stiff_test

@@ -22,21 +22,13 @@
 
 namespace {
 
+using stiff_test::scene_text;
+
 using stiff::Matrix6;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 constexpr double reference_pressure = 976e3;  // Pa, the reference study's
-
-// small_scene_text with its own equilibrium target for each stage: the frictionless compress
-// stage only needs to be jammed near the target (1e-2, as in data/scenes/quick.toml), the relax
-// stage settles the packing.
-std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax) {
-  std::string t = dem::small_scene_text(count, pressure, friction, "fire", ufr_relax);
-  const std::string key = "unbalanced_force_ratio = " + std::to_string(ufr_relax);
-  t.replace(t.find(key), key.size(), "unbalanced_force_ratio = " + std::to_string(ufr_compress));  // compress's
-  return t;
-}
 
 // The same, with a frictionless compress stage to `low` inserted before the relax stage: jammed
 // at `pressure`, then unloaded (fast: reaching a low pressure from a gas takes ~10x more steps).
@@ -48,16 +40,6 @@ std::string unloaded_scene_text(int count, double pressure, double low, double f
                "\nfriction = 0.0\nmax_inertial_number = 1e-2\nunbalanced_force_ratio = " + std::to_string(ufr_compress) +
                "\npressure_tolerance = 1e-3\n");
   return t;
-}
-
-dem::Engine run(const std::string& text) {
-  const auto t0 = Clock::now();
-  const dem::Scene scene = dem::parse_scene(text, "x.toml");
-  dem::Engine engine = dem::make_engine(scene, dem::generate_gas(scene));
-  EXPECT_TRUE(dem::run_scene(scene, engine, {}));
-  std::printf("  packing: %zu spheres, %ld steps, %.1f s\n", engine.state().particles.size(),
-              static_cast<long>(engine.state().step), since(t0));
-  return engine;
 }
 
 // Distance of A from its isotropic projection 3B J + 2G K (the closest isotropic tensor),
@@ -163,7 +145,7 @@ Eigen::Matrix<double, 6, 1> stress_rate(const dem::State& base, dem::HertzMindli
 // Isotropic random packing: 1,000 spheres compressed frictionless to 976 kPa, relaxed at mu = 0.4.
 
 TEST(LibdemPackings, IsotropicRandomPacking) {
-  dem::Engine e = run(scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4));
+  dem::Engine e = stiff_test::run_scene_text(scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4));
   const stiff::ContactNetwork net = stiff::network_from_state(e.state(), e.law());
   ASSERT_EQ(net.friction, 0.4);
 
@@ -225,7 +207,7 @@ TEST(LibdemPackings, IsotropicRandomPacking) {
 
 TEST(LibdemPackings, NearIsostaticAtLowPressure) {
   const double p = 1e3;
-  dem::Engine e = run(unloaded_scene_text(300, reference_pressure, p, 0.0, 1e-2, 1e-4));
+  dem::Engine e = stiff_test::run_scene_text(unloaded_scene_text(300, reference_pressure, p, 0.0, 1e-2, 1e-4));
   const stiff::ContactNetwork net = stiff::network_from_state(e.state(), e.law());
   ASSERT_FALSE(net.rotations());
 
@@ -299,7 +281,7 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   const double mu = 0.4;
   const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
   const std::string head = full.substr(0, full.find("[[stage]]\nkind = \"relax\""));
-  dem::Engine e = run(head);  // generate + frictionless compress
+  dem::Engine e = stiff_test::run_scene_text(head);  // generate + frictionless compress
   e.set_friction(mu);
   e.initialise_forces();
   dem::ServoTargets axial;

@@ -22,6 +22,8 @@
 
 namespace {
 
+using stiff_test::scene_text;
+
 using stiff::Matrix6;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
@@ -79,28 +81,9 @@ void print_runs(const dem::ProbeResult& r) {
               r.seconds);
 }
 
-// The scene of test_libdem_packings.cpp: frictionless compression to p (jammed at ufr 1e-2),
-// then mu and relaxation to `ufr_relax`.
-std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax) {
-  std::string t = dem::small_scene_text(count, pressure, friction, "fire", ufr_relax);
-  const std::string key = "unbalanced_force_ratio = " + std::to_string(ufr_relax);
-  t.replace(t.find(key), key.size(), "unbalanced_force_ratio = " + std::to_string(ufr_compress));
-  return t;
-}
-
-dem::Engine run(const std::string& text) {
-  const auto t0 = Clock::now();
-  const dem::Scene scene = dem::parse_scene(text, "x.toml");
-  dem::Engine engine = dem::make_engine(scene, dem::generate_gas(scene));
-  EXPECT_TRUE(dem::run_scene(scene, engine, {}));
-  std::printf("  packing: %zu spheres, %lld steps, %.1f s\n", engine.state().particles.size(),
-              static_cast<long long>(engine.state().step), since(t0));
-  return engine;
-}
-
 // 1,000 spheres at 976 kPa relaxed at mu = 0.4, then mu raised to 1 (every contact sticks).
 dem::Engine isotropic_packing_mu1() {
-  dem::Engine e = run(scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4));
+  dem::Engine e = stiff_test::run_scene_text(scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4));
   e.set_friction(1.0);
   e.initialise_forces();
   return e;
@@ -274,7 +257,7 @@ TEST(ProbeVsSolve, ZeroIncrementProbeRemovesTheDrift) {
 // steps at a constant rate with the lateral stresses held: contacts that slid are on the cap.
 dem::Engine sheared_packing(double mu) {
   const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
-  dem::Engine e = run(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
+  dem::Engine e = stiff_test::run_scene_text(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
   e.set_friction(mu);
   e.initialise_forces();
   dem::ServoTargets axial;
