@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -93,6 +94,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
   if (read_seconds) *read_seconds = since(t_read);
 
   std::vector<CaseResult> rows;
+  std::optional<stiff::StaticSolveResult> sticking;  // the frozen solve (prestress terms on), once done
   for (const CaseSpec& spec : cases) {
     CaseResult row;
     row.seed = seed;
@@ -118,15 +120,21 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       // The active set of each column is that of the increment's sense in the probes' convention:
       // loading +11 +22 -33 +23 +13 +12 (continuing the triaxial path), unloading the reverse.
       for (int m = 0; m < 6; ++m) o.column_sign[m] = dem::probe_sign(dem::parse_probe_direction(spec.direction), m);
+      // Unloading sticks every contact: the frozen solve's K and A, with its own consistency counts.
+      const bool reuse = sticking && o.contacts == stiff::ContactMode::sliding &&
+                         o.direction == stiff::Direction::unloading && !o.consistent &&
+                         o.geometric == sticking->options.geometric;
       stiff::StaticSolveResult r;
       try {
-        r = stiff::static_solve(net, o);
+        r = reuse ? stiff::unloading_from_sticking(*sticking, net, o) : stiff::static_solve(net, o);
       } catch (const std::exception& e) {
         throw std::runtime_error(path + ": static solve " + spec.name + ": " + e.what());
       }
+      if (o.contacts == stiff::ContactMode::frozen && o.geometric) sticking = r;
       row.seconds = since(t0);
       row.A = r.A;
       row.report = stiff::report_json(r, path, 0.0);
+      if (reuse) row.report["solve_reused_from"] = "frozen";
       row.report["cap_tolerance"] = spec.cap_tolerance;
       row.report["column_sign"] = o.column_sign;
       row.n_particles = r.n_particles;
@@ -136,7 +144,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       row.n_flagged = cap.flagged;
       row.n_sliding = r.n_sliding;
       row.residual = r.residual;
-      row.solves = 1;
+      row.solves = reuse ? 0 : 1;
       double sum = 0;
       for (const auto& c : r.consistency) {
         row.converged = row.converged && c.converged;

@@ -22,3 +22,7 @@ target_compile_options(bench_probe_accuracy PRIVATE -Wall -Wextra)
 add_executable(bench_stiff_accuracy stiff_accuracy.cpp)
 target_link_libraries(bench_stiff_accuracy PRIVATE stiff dem)
 target_compile_options(bench_stiff_accuracy PRIVATE -Wall -Wextra)
+# The consistent sliding solve: GMRES re-solves on the previous factors vs a factorisation per re-solve.
+add_executable(bench_active_set active_set.cpp)
+target_link_libraries(bench_active_set PRIVATE stiff dem CLI11::CLI11)
+target_compile_options(bench_active_set PRIVATE -Wall -Wextra)

@@ -148,6 +148,8 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
                     {"n_start_sliding", c.n_start_sliding},
                     {"n_opening", c.n_opening},
                     {"iterations", c.iterations},
+                    {"gmres_iterations", c.gmres_iterations},
+                    {"factorisations", c.factorisations},
                     {"converged", c.converged}});
   }
   j["consistency"] = cons;

@@ -97,65 +97,20 @@ std::string umfpack_ordering(double o) {
 // Backward error above which a column solved without refinement is refined.
 constexpr double refine_above = 1e-13;
 
-Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B) {
+Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const LuFactor>* keep) {
   Solution out;
-  out.report.backend = "umfpack";
-  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
-  umfpack_di_defaults(control);
-  // METIS: UMFPACK's default (AMD on K + K^T) fills in badly on a 3D contact network; at 10,000
-  // spheres it wants ~12 GB for the factors against ~1.4 GB with METIS (bench/README.md).
-  control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
-  // No iterative refinement by default: the backward error is measured after the solve, and a
-  // column is refined only when it needs it (below). Refinement costs three times the solve.
-  control[UMFPACK_IRSTEP] = 0;
-  const int n = static_cast<int>(K.rows());
-  const int* Ap = K.outerIndexPtr();
-  const int* Ai = K.innerIndexPtr();
-  const double* Ax = K.valuePtr();
-  void* symbolic = nullptr;
-  void* numeric = nullptr;
-  auto t0 = Clock::now();
-  int status = umfpack_di_symbolic(n, n, Ap, Ai, Ax, &symbolic, control, info);
-  out.report.analyse_seconds = seconds_since(t0);
-  if (status != UMFPACK_OK) throw std::runtime_error("umfpack_di_symbolic failed (status " + std::to_string(status) + ")");
-  const double numeric_bytes_estimate = info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
-  t0 = Clock::now();
-  status = umfpack_di_numeric(Ap, Ai, Ax, symbolic, &numeric, control, info);
-  out.report.factorise_seconds = seconds_since(t0);
-  umfpack_di_free_symbolic(&symbolic);
-  out.report.ordering = umfpack_ordering(info[UMFPACK_ORDERING_USED]);
-  const int strategy = static_cast<int>(info[UMFPACK_STRATEGY_USED]);
-  out.report.method = std::string("LU (") +
-                      (strategy == UMFPACK_STRATEGY_SYMMETRIC ? "symmetric" : "unsymmetric") + " strategy)";
-  out.report.rcond = info[UMFPACK_RCOND];
-  out.report.factor_nonzeros = info[UMFPACK_LNZ] + info[UMFPACK_UNZ];
-  out.report.flops = info[UMFPACK_FLOPS];
-  if (status == UMFPACK_WARNING_singular_matrix) {
-    out.report.failed = true;
-    out.report.problem = "K is singular (UMFPACK found a zero pivot)";
-  } else if (status != UMFPACK_OK) {
-    umfpack_di_free_numeric(&numeric);
-    if (status == UMFPACK_ERROR_out_of_memory)
-      throw std::runtime_error("umfpack_di_numeric: out of memory for the LU factors of K (" + std::to_string(n) +
-                               " unknowns; estimated up to " + std::to_string(numeric_bytes_estimate / 1e9) +
-                               " GB); use --geometric off (symmetric K, CHOLMOD) or a smaller packing");
-    throw std::runtime_error("umfpack_di_numeric failed (status " + std::to_string(status) + ")");
-  }
+  auto lu = std::make_shared<const LuFactor>(K, out.report);
   out.x.resize(B.rows(), B.cols());
-  t0 = Clock::now();
-  double refine_control[UMFPACK_CONTROL];
-  std::copy(control, control + UMFPACK_CONTROL, refine_control);
-  refine_control[UMFPACK_IRSTEP] = 2;  // UMFPACK's default
+  const auto t0 = Clock::now();
   for (int k = 0; k < B.cols(); ++k) {
     const Eigen::VectorXd b = B.col(k);
-    Eigen::VectorXd x(B.rows());
-    umfpack_di_solve(UMFPACK_A, Ap, Ai, Ax, x.data(), b.data(), numeric, control, info);
-    if (!out.report.failed && !(backward_error(K, x, b) <= refine_above))
-      umfpack_di_solve(UMFPACK_A, Ap, Ai, Ax, x.data(), b.data(), numeric, refine_control, info);
+    Eigen::VectorXd x = lu->solve(b);
+    // No refinement unless the column needs it: refinement costs three times the solve.
+    if (!out.report.failed && !(backward_error(K, x, b) <= refine_above)) x = lu->solve(b, true);
     out.x.col(k) = x;
   }
   out.report.solve_seconds = seconds_since(t0);
-  umfpack_di_free_numeric(&numeric);
+  if (keep) *keep = std::move(lu);
   return out;
 }
 
@@ -195,6 +150,61 @@ Solution solve_eigen(const SparseMatrix& K, const Eigen::MatrixXd& B, const char
 }
 
 }  // namespace
+
+LuFactor::LuFactor(const SparseMatrix& K, SolverReport& report) : K_(K) {
+  report.backend = "umfpack";
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_di_defaults(control);
+  // METIS: UMFPACK's default (AMD on K + K^T) fills in badly on a 3D contact network; at 10,000
+  // spheres it wants ~12 GB for the factors against ~1.4 GB with METIS (bench/README.md).
+  control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  const int n = static_cast<int>(K_.rows());
+  const int* Ap = K_.outerIndexPtr();
+  const int* Ai = K_.innerIndexPtr();
+  const double* Ax = K_.valuePtr();
+  void* symbolic = nullptr;
+  auto t0 = Clock::now();
+  int status = umfpack_di_symbolic(n, n, Ap, Ai, Ax, &symbolic, control, info);
+  report.analyse_seconds = seconds_since(t0);
+  if (status != UMFPACK_OK) throw std::runtime_error("umfpack_di_symbolic failed (status " + std::to_string(status) + ")");
+  const double numeric_bytes_estimate = info[UMFPACK_NUMERIC_SIZE_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
+  t0 = Clock::now();
+  status = umfpack_di_numeric(Ap, Ai, Ax, symbolic, &numeric_, control, info);
+  report.factorise_seconds = seconds_since(t0);
+  umfpack_di_free_symbolic(&symbolic);
+  report.ordering = umfpack_ordering(info[UMFPACK_ORDERING_USED]);
+  const int strategy = static_cast<int>(info[UMFPACK_STRATEGY_USED]);
+  report.method = std::string("LU (") + (strategy == UMFPACK_STRATEGY_SYMMETRIC ? "symmetric" : "unsymmetric") +
+                  " strategy)";
+  report.rcond = info[UMFPACK_RCOND];
+  report.factor_nonzeros = info[UMFPACK_LNZ] + info[UMFPACK_UNZ];
+  report.flops = info[UMFPACK_FLOPS];
+  if (status == UMFPACK_WARNING_singular_matrix) {
+    report.failed = true;
+    report.problem = "K is singular (UMFPACK found a zero pivot)";
+  } else if (status != UMFPACK_OK) {
+    umfpack_di_free_numeric(&numeric_);
+    if (status == UMFPACK_ERROR_out_of_memory)
+      throw std::runtime_error("umfpack_di_numeric: out of memory for the LU factors of K (" + std::to_string(n) +
+                               " unknowns; estimated up to " + std::to_string(numeric_bytes_estimate / 1e9) +
+                               " GB); use --geometric off (symmetric K, CHOLMOD) or a smaller packing");
+    throw std::runtime_error("umfpack_di_numeric failed (status " + std::to_string(status) + ")");
+  }
+}
+
+LuFactor::~LuFactor() {
+  if (numeric_) umfpack_di_free_numeric(&numeric_);
+}
+
+Eigen::VectorXd LuFactor::solve(const Eigen::VectorXd& b, bool refine) const {
+  double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+  umfpack_di_defaults(control);
+  control[UMFPACK_IRSTEP] = refine ? 2 : 0;  // 2 is UMFPACK's default
+  Eigen::VectorXd x(b.size());
+  umfpack_di_solve(UMFPACK_A, K_.outerIndexPtr(), K_.innerIndexPtr(), K_.valuePtr(), x.data(), b.data(), numeric_,
+                   control, info);
+  return x;
+}
 
 Backend parse_backend(const std::string& name) {
   if (name == "auto" || name == "automatic") return Backend::automatic;
@@ -267,7 +277,8 @@ double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eig
 }
 
 Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
-               const IterativeOptions& iterative) {
+               const IterativeOptions& iterative, std::shared_ptr<const LuFactor>* keep) {
+  if (keep) keep->reset();
   if (K.rows() == 0) {
     Solution empty;
     empty.x = Eigen::MatrixXd::Zero(0, B.cols());
@@ -283,7 +294,7 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
   Solution s;
   switch (backend) {
     case Backend::cholmod: s = solve_cholmod(K, B); break;
-    case Backend::umfpack: s = solve_umfpack(K, B); break;
+    case Backend::umfpack: s = solve_umfpack(K, B, keep); break;
     case Backend::cg:
     case Backend::bicgstab:
     case Backend::gmres: s = solve_iterative(K, B, backend, iterative); break;

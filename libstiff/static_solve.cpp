@@ -50,28 +50,44 @@ std::string sci(double v) {
   return s.str();
 }
 
-ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const RattlerRemoval& rattlers,
-                            const std::vector<ContactState>& states, const SolveOptions& opt, Timings& t) {
+// Eigen 3.4's SparseMatrix has no move assignment: K is swapped across, not copied.
+void move_assembly(Assembly& from, Assembly& to) {
+  SparseMatrix K;
+  K.swap(from.K);
+  to = std::move(from);
+  to.K.swap(K);
+}
+
+// K X = L as the solver sees it: local spin modes tethered, rotations measured in lengths.
+struct System {
+  Assembly assembly;
+  std::vector<FloppyMode> modes;
+  SparseMatrix K_solve;   // D (K + tethers) D
+  Eigen::VectorXd D;      // 1 on translations, 1 / R_mean on rotations
+  Eigen::MatrixXd L_scaled;
+  double mean_radius = 0;
+  IterativeOptions iopt;  // with the particles' blocks for block Jacobi
+  bool iterative = false;
+};
+
+System prepare_system(const ContactNetwork& net, const DofMap& dofs, const RattlerRemoval& rattlers,
+                      const std::vector<ContactState>& states, const SolveOptions& opt, Timings& t) {
   auto t0 = Clock::now();
   AssemblyOptions aopt;
   aopt.geometric = opt.geometric;
   aopt.contact_state = states;
   aopt.contact_active = rattlers.active_contact;
-  ColumnsSolved out;
+  System sys;
   {
-    // Eigen 3.4's SparseMatrix has no move assignment: K is swapped in, not copied.
     Assembly assembled = assemble(net, dofs, aopt);
-    SparseMatrix K;
-    K.swap(assembled.K);
-    out.assembly = std::move(assembled);
-    out.assembly.K.swap(K);
+    move_assembly(assembled, sys.assembly);
   }
   t.assembly += seconds_since(t0);
 
   t0 = Clock::now();
-  const SparseMatrix& K = out.assembly.K;
-  const bool iterative = is_iterative(opt.backend);
-  if (iterative) {
+  const SparseMatrix& K = sys.assembly.K;
+  sys.iterative = is_iterative(opt.backend);
+  if (sys.iterative) {
     // A strain column whose load cancels to round-off (a lattice that relaxes affinely by symmetry)
     // is zero: an iteration to a relative residual would chase that noise along the floppy modes
     // for ever, where a direct solve returns noise / K, i.e. nothing. The scale is the load
@@ -80,39 +96,86 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
     for (std::size_t c = 0; c < net.n_contacts(); ++c)
       if (rattlers.active_contact[c]) gross += std::pow(net.normal_stiffness[c] * net.branch[c].norm(), 2);
     gross = std::sqrt(gross);
-    for (int m = 0; m < out.assembly.load.cols(); ++m)
-      if (out.assembly.load.col(m).norm() <= 1e-13 * gross) out.assembly.load.col(m).setZero();
+    for (int m = 0; m < sys.assembly.load.cols(); ++m)
+      if (sys.assembly.load.col(m).norm() <= 1e-13 * gross) sys.assembly.load.col(m).setZero();
   }
-  const Eigen::MatrixXd& L = out.assembly.load;
+  const Eigen::MatrixXd& L = sys.assembly.load;
   // Rotations are measured in lengths (R_mean theta) for the floppy-mode search and the
   // factorisation, so that K's entries share one unit: otherwise the pivots differ by (R/1 m)^2
   // and every condition estimate would be dominated by the choice of units. The symmetric
   // scaling D K D keeps K's symmetry.
-  double mean_radius = 0;
-  for (double r : net.radius) mean_radius += r;
-  mean_radius /= static_cast<double>(net.n_particles());
-  out.modes = find_spin_modes(K, L, dofs, mean_radius);
-  SparseMatrix K_solve = K;
-  if (!out.modes.empty()) tether_spin_modes(K_solve, dofs, out.modes, mean_radius);
+  for (double r : net.radius) sys.mean_radius += r;
+  sys.mean_radius /= static_cast<double>(net.n_particles());
+  sys.modes = find_spin_modes(K, L, dofs, sys.mean_radius);
+  sys.K_solve = K;
+  if (!sys.modes.empty()) tether_spin_modes(sys.K_solve, dofs, sys.modes, sys.mean_radius);
   t.floppy += seconds_since(t0);
 
-  const bool symmetric = out.assembly.symmetric;
-  Eigen::VectorXd D = Eigen::VectorXd::Ones(K.rows());
+  sys.D = Eigen::VectorXd::Ones(K.rows());
   if (dofs.rotations)
     for (std::size_t p = 0; p < dofs.rotation.size(); ++p)
-      if (dofs.rotation[p] >= 0) D.segment<3>(dofs.rotation[p]).setConstant(1.0 / mean_radius);
+      if (dofs.rotation[p] >= 0) sys.D.segment<3>(dofs.rotation[p]).setConstant(1.0 / sys.mean_radius);
   if (dofs.rotations)  // D K D, in place
-    for (int c = 0; c < K_solve.outerSize(); ++c)
-      for (SparseMatrix::InnerIterator it(K_solve, c); it; ++it) it.valueRef() *= D[it.row()] * D[c];
-  const Eigen::MatrixXd L_scaled = D.asDiagonal() * L;
+    for (int c = 0; c < sys.K_solve.outerSize(); ++c)
+      for (SparseMatrix::InnerIterator it(sys.K_solve, c); it; ++it) it.valueRef() *= sys.D[it.row()] * sys.D[c];
+  sys.L_scaled = sys.D.asDiagonal() * L;
   // Block Jacobi works on each particle's unknowns together.
-  IterativeOptions iopt = opt.iterative;
-  if (iopt.block_starts.empty())
+  sys.iopt = opt.iterative;
+  if (sys.iopt.block_starts.empty())
     for (std::size_t p = 0; p < dofs.translation.size(); ++p) {
       const std::int32_t first = dofs.translation[p] >= 0 ? dofs.translation[p] : dofs.rotation[p];
-      if (first >= 0) iopt.block_starts.push_back(first);
+      if (first >= 0) sys.iopt.block_starts.push_back(first);
     }
-  Solution s = solve(K_solve, L_scaled, opt.backend, symmetric, iopt);
+  return sys;
+}
+
+// The checks after a solve of the columns `cols` of sys (x: the scaled solution of those
+// columns): tethers' forces, the untethered residual, the solver's own residual.
+void check_solution(const DofMap& dofs, const System& sys, const std::vector<int>& cols, const Eigen::MatrixXd& x,
+                    bool inexact, ColumnsSolved& out) {
+  const SparseMatrix& K = sys.assembly.K;
+  Eigen::MatrixXd L(K.rows(), static_cast<Eigen::Index>(cols.size())), L_scaled(L.rows(), L.cols());
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    L.col(k) = sys.assembly.load.col(cols[k]);
+    L_scaled.col(k) = sys.L_scaled.col(cols[k]);
+  }
+  const Eigen::MatrixXd X = sys.D.asDiagonal() * x;
+  // An inexact solve leaves a residual r on the tethered system; the force a tether carries is
+  // then uncertain by |v . r| (exactly that for a symmetric K), which must not read as excitation.
+  Eigen::MatrixXd tethered_residual;
+  if (inexact) tethered_residual = sys.K_solve * x - L_scaled;
+  if (!out.modes.empty())
+    measure_mode_excitation(out.modes, dofs, X, L, sys.mean_radius, inexact ? &tethered_residual : nullptr);
+  // The answer is that of the untethered network only if the load lies in K's range.
+  const Eigen::MatrixXd r = K * X - L;
+  for (int c = 0; c < L.cols(); ++c) {
+    const double ln = L.col(c).norm();
+    const double rn = r.col(c).norm();
+    if (ln > 0) out.residual = std::max(out.residual, rn / ln);
+    else if (rn > 0) out.residual = std::max(out.residual, rn / (K.norm() * X.col(c).norm()));
+  }
+  if (!std::isfinite(out.residual)) out.residual = INFINITY;
+  // The part of that residual the solver itself leaves (the tethered system's, in the same
+  // units): an iterative solve to a loose tolerance is not an excited floppy mode.
+  if (inexact && x.allFinite()) {
+    const Eigen::MatrixXd r_solver = sys.D.cwiseInverse().asDiagonal() * tethered_residual;
+    for (int c = 0; c < L.cols(); ++c)
+      if (L.col(c).norm() > 0) out.solver_residual = std::max(out.solver_residual, r_solver.col(c).norm() / L.col(c).norm());
+  }
+}
+
+// All six columns of sys, directly (or iteratively with an iterative backend). `keep` receives
+// UMFPACK's factors when it solved the system.
+ColumnsSolved solve_columns(System& sys, const DofMap& dofs, const SolveOptions& opt, Timings& t,
+                            std::shared_ptr<const LuFactor>* keep = nullptr) {
+  ColumnsSolved out;
+  out.modes = sys.modes;
+  const SparseMatrix& K_solve = sys.K_solve;
+  const Eigen::MatrixXd& L_scaled = sys.L_scaled;
+  const bool iterative = sys.iterative;
+  const bool symmetric = sys.assembly.symmetric;
+  const IterativeOptions& iopt = sys.iopt;
+  Solution s = solve(K_solve, L_scaled, opt.backend, symmetric, iopt, keep);
   auto numerically_singular = [](const SolverReport& r) {
     return r.failed || (std::isfinite(r.rcond) && r.rcond < singular_rcond) || !std::isfinite(r.residual);
   };
@@ -124,18 +187,21 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
   };
   add_times(s.report);
   if (numerically_singular(s.report)) {
+    if (keep) keep->reset();
     out.warnings.push_back(s.report.failed ? s.report.problem
                                            : "K is numerically singular (" + s.report.backend + " rcond " +
                                                  sci(s.report.rcond) + ")");
     // A symmetric K that CHOLMOD refuses may be indefinite but regular (prestress can make a
     // network unstable): LU answers that; a truly singular one is tethered below.
     if (s.report.backend != "umfpack" && !iterative) {
-      Solution lu = solve(K_solve, L_scaled, Backend::umfpack, false);
+      Solution lu = solve(K_solve, L_scaled, Backend::umfpack, false, {}, keep);
       add_times(lu.report);
       if (!numerically_singular(lu.report)) {
         out.warnings.push_back("solved by UMFPACK LU instead: K is regular but not positive definite "
                                "(an unstable network, or negative prestress stiffness)");
         s = lu;
+      } else if (keep) {
+        keep->reset();
       }
     }
     if (numerically_singular(s.report)) {
@@ -147,7 +213,7 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
       const SparseMatrix K_tethered = K_solve + out.tether * I;
       // An iterative backend stays iterative: the tether is what makes its system regular.
       s = iterative ? solve(K_tethered, L_scaled, opt.backend, symmetric, iopt)
-                    : solve(K_tethered, L_scaled, Backend::umfpack, false);
+                    : solve(K_tethered, L_scaled, Backend::umfpack, false, {}, keep);
       add_times(s.report);
       out.singular = true;
       out.warnings.push_back("K is singular beyond the local spin modes (collective floppy modes): solved with a "
@@ -160,32 +226,49 @@ ColumnsSolved solve_columns(const ContactNetwork& net, const DofMap& dofs, const
                            std::to_string(s.report.max_iterations) + " iterations (relative residual " +
                            sci(s.report.relative_residual) + "): A is not determined to that tolerance");
   out.report = s.report;
-  out.X = D.asDiagonal() * s.x;
-  // An inexact solve leaves a residual r on the tethered system; the force a tether carries is
-  // then uncertain by |v . r| (exactly that for a symmetric K), which must not read as excitation.
   const auto t_check = Clock::now();
-  Eigen::MatrixXd tethered_residual;
-  if (iterative) tethered_residual = K_solve * s.x - L_scaled;
-  if (!out.modes.empty())
-    measure_mode_excitation(out.modes, dofs, out.X, L, mean_radius, iterative ? &tethered_residual : nullptr);
-  // The answer is that of the untethered network only if the load lies in K's range.
-  const Eigen::MatrixXd r = K * out.X - L;
-  for (int c = 0; c < L.cols(); ++c) {
-    const double ln = L.col(c).norm();
-    const double rn = r.col(c).norm();
-    if (ln > 0) out.residual = std::max(out.residual, rn / ln);
-    else if (rn > 0) out.residual = std::max(out.residual, rn / (K.norm() * out.X.col(c).norm()));
-  }
-  if (!std::isfinite(out.residual)) out.residual = INFINITY;
-  // The part of that residual the solver itself leaves (the tethered system's, in the same
-  // units): an iterative solve to a loose tolerance is not an excited floppy mode.
-  if (iterative && s.x.allFinite()) {
-    const Eigen::MatrixXd r_solver = D.cwiseInverse().asDiagonal() * tethered_residual;
-    for (int c = 0; c < L.cols(); ++c)
-      if (L.col(c).norm() > 0) out.solver_residual = std::max(out.solver_residual, r_solver.col(c).norm() / L.col(c).norm());
-  }
+  out.X = sys.D.asDiagonal() * s.x;
+  check_solution(dofs, sys, {0, 1, 2, 3, 4, 5}, s.x, iterative, out);
   out.converged = !iterative || s.report.converged;
   t.checks += seconds_since(t_check);
+  move_assembly(sys.assembly, out.assembly);
+  return out;
+}
+
+// Re-solves of one column on nearby factors: to this relative residual (scaled system). GMRES
+// stops when its iterations have cost what a new factorisation would (then one is made: a
+// re-solve costs at most twice the factorisation it may save), within these bounds.
+constexpr double resolve_tolerance = 1e-12;
+constexpr int resolve_min_iterations = 20, resolve_max_iterations = 1000;
+constexpr int resolve_restart = 100;
+
+// What a factorisation costs in GMRES iterations on its factors (one solve, one product with K),
+// from the base solve's own times.
+int break_even_iterations(const SolverReport& base, int columns) {
+  const double per_iteration = 1.5 * base.solve_seconds / std::max(columns, 1);
+  const double factorisation = base.analyse_seconds + base.factorise_seconds;
+  if (!(per_iteration > 0)) return resolve_max_iterations;
+  return std::clamp(static_cast<int>(factorisation / per_iteration), resolve_min_iterations, resolve_max_iterations);
+}
+
+// Column m of sys by GMRES on the LU factors of a nearby system, from the guess x0 (scaled
+// units). Not converged: sys is left as it was, for a direct solve.
+ColumnsSolved resolve_column(System& sys, const DofMap& dofs, int m, const Eigen::VectorXd& x0, const LuFactor& base,
+                             int max_iterations, Timings& t) {
+  ColumnsSolved out;
+  out.modes = sys.modes;
+  const Solution s =
+      solve_near(sys.K_solve, sys.L_scaled.col(m), x0, base, resolve_tolerance, max_iterations, resolve_restart);
+  t.solve += s.report.solve_seconds;
+  out.report = s.report;
+  out.converged = s.report.converged;
+  if (!out.converged) return out;
+  const auto t_check = Clock::now();
+  out.X = Eigen::MatrixXd::Zero(sys.K_solve.rows(), 6);
+  out.X.col(m) = sys.D.cwiseProduct(s.x.col(0));
+  check_solution(dofs, sys, {m}, s.x, true, out);
+  t.checks += seconds_since(t_check);
+  move_assembly(sys.assembly, out.assembly);
   return out;
 }
 
@@ -230,6 +313,16 @@ ColumnConsistency check_column(const ContactNetwork& net, const DofMap& dofs, co
     }
   }
   return cc;
+}
+
+// Contacts that may slide: at the cap (the network's sliding flags), with a tangential spring
+// and force.
+std::vector<std::uint8_t> cap_candidates(const ContactNetwork& net, const RattlerRemoval& rattlers) {
+  std::vector<std::uint8_t> candidate(net.n_contacts(), 0);
+  for (std::size_t c = 0; c < net.n_contacts(); ++c)
+    candidate[c] = rattlers.active_contact[c] && net.sliding[c] && net.tangential_stiffness[c] > 0 &&
+                   net.tangential_force[c].squaredNorm() > 0;
+  return candidate;
 }
 
 }  // namespace
@@ -318,15 +411,19 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   std::vector<std::uint8_t> candidate(net.n_contacts(), 0);
   std::vector<ContactState> states(net.n_contacts(), ContactState::sticking);
   if (opt.contacts == ContactMode::sliding) {
-    for (std::size_t c = 0; c < net.n_contacts(); ++c) {
-      candidate[c] = rattlers.active_contact[c] && net.sliding[c] && net.tangential_stiffness[c] > 0 &&
-                     net.tangential_force[c].squaredNorm() > 0;
-      if (candidate[c] && opt.direction == Direction::loading) states[c] = ContactState::sliding;
-    }
+    candidate = cap_candidates(net, rattlers);
+    if (opt.direction == Direction::loading)
+      for (std::size_t c = 0; c < net.n_contacts(); ++c)
+        if (candidate[c]) states[c] = ContactState::sliding;
   }
   for (auto s : states) R.n_sliding += s == ContactState::sliding;
 
-  ColumnsSolved solved = solve_columns(net, dofs, rattlers, states, opt, R.timings);
+  // The consistent sliding solve re-solves single columns on nearby matrices: the base's LU
+  // factors are kept for that (direct backends; an iterative one re-solves from scratch).
+  const bool keep_factors = opt.contacts == ContactMode::sliding && opt.consistent && opt.resolve_on_factors;
+  std::shared_ptr<const LuFactor> base;
+  System sys = prepare_system(net, dofs, rattlers, states, opt, R.timings);
+  ColumnsSolved solved = solve_columns(sys, dofs, opt, R.timings, keep_factors ? &base : nullptr);
   R.A_affine = solved.assembly.stress_strain;
   R.asymmetry = solved.assembly.asymmetry;
   t0 = Clock::now();
@@ -337,11 +434,12 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   R.global_tether = solved.tether;
   R.residual = solved.residual;
   double solver_residual = solved.solver_residual;
-  bool converged = solved.converged;
+  bool solves_converged = solved.converged;
   R.solver = solved.report;
   R.dofs = dofs;
   R.fluctuations = -solved.X;
   for (const auto& w : solved.warnings) R.warnings.push_back(w);
+  const Eigen::VectorXd D_inverse = sys.D.cwiseInverse();
 
   if (opt.contacts == ContactMode::sliding) {
     for (int m = 0; m < 6; ++m) {
@@ -350,17 +448,45 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
                                       opt.consistent ? &violators : nullptr);
       if (!opt.consistent || violators.empty()) continue;
       // Active-set iteration for this column: flip every violator, re-solve, until the assumed
-      // states agree with the increment they produce.
+      // states agree with the increment they produce. Each re-solve starts from the last answer
+      // on the last factors; a new factorisation only when that does not converge.
       std::vector<ContactState> col_states = states;
-      int iterations = 1;
-      bool converged = false;
+      Eigen::VectorXd guess = D_inverse.cwiseProduct(solved.X.col(m));
+      // Every column starts on the base's factors; a column that needs its own keeps them for
+      // its later re-solves, which then change only the few contacts of that iteration.
+      std::shared_ptr<const LuFactor> col_base = base;
+      std::vector<ContactState> base_states = states;  // the slip states col_base factorises
+      int max_gmres = base ? break_even_iterations(solved.report, 6) : 0;
+      int iterations = 1, gmres_iterations = 0, factorisations = 0;
+      bool settled = false;
       while (iterations < opt.max_active_set_iterations) {
         for (std::size_t c : violators)
           col_states[c] = col_states[c] == ContactState::sliding ? ContactState::sticking : ContactState::sliding;
-        ColumnsSolved again = solve_columns(net, dofs, rattlers, col_states, opt, R.timings);
+        System col_sys = prepare_system(net, dofs, rattlers, col_states, opt, R.timings);
+        ColumnsSolved again;
+        // GMRES converges within rank(K - base) + 1 iterations, and each changed contact adds one
+        // to that rank (a rank-one change of its tangent): past twice the break-even count the
+        // attempt would most likely be wasted.
+        std::size_t changed = 0;
+        for (std::size_t c = 0; c < col_states.size(); ++c) changed += col_states[c] != base_states[c];
+        bool resolved = false;
+        if (col_base && static_cast<int>(changed) <= 2 * max_gmres) {
+          again = resolve_column(col_sys, dofs, m, guess, *col_base, max_gmres, R.timings);
+          gmres_iterations += again.report.iterations;
+          resolved = again.converged;
+        }
+        if (!resolved) {
+          again = solve_columns(col_sys, dofs, opt, R.timings, keep_factors ? &col_base : nullptr);
+          if (col_base) {
+            max_gmres = break_even_iterations(again.report, 6);
+            base_states = col_states;
+          }
+          ++factorisations;
+        }
         ++iterations;
         violators.clear();
         const Eigen::VectorXd q = -again.X.col(m);
+        guess = D_inverse.cwiseProduct(again.X.col(m));
         ColumnConsistency cc = check_column(net, dofs, rattlers, candidate, col_states, q, m, opt.probe_strain, opt.column_sign[m], &violators);
         t0 = Clock::now();
         R.A.col(m) = again.assembly.stress_strain.col(m) - again.assembly.stress_dofs * again.X.col(m);
@@ -369,18 +495,20 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         R.timings.tensor += seconds_since(t0);
         R.residual = std::max(R.residual, again.residual);
         solver_residual = std::max(solver_residual, again.solver_residual);
-        converged = converged && again.converged;
+        solves_converged = solves_converged && again.converged;
         for (const auto& w : again.warnings)
           if (std::find(R.warnings.begin(), R.warnings.end(), w) == R.warnings.end()) R.warnings.push_back(w);
         R.consistency[m] = cc;
         if (violators.empty()) {
-          converged = true;
+          settled = true;
           break;
         }
       }
       R.consistency[m].iterations = iterations;
-      R.consistency[m].converged = converged;
-      if (!converged)
+      R.consistency[m].gmres_iterations = gmres_iterations;
+      R.consistency[m].factorisations = factorisations;
+      R.consistency[m].converged = settled;
+      if (!settled)
         R.warnings.push_back("active set of strain column " + std::to_string(m) + " did not settle in " +
                              std::to_string(iterations) + " solves");
     }
@@ -388,12 +516,38 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
 
   for (const FloppyMode& f : R.floppy_modes)
     if (f.excited) R.defined = false;
-  if (!converged) R.defined = false;
+  if (!solves_converged) R.defined = false;
   if (R.residual > excitation_residual + 10 * solver_residual) R.defined = false;
-  if (!R.defined && converged)
+  if (!R.defined && solves_converged)
     R.warnings.push_back("the strain load excites floppy modes (relative residual " + sci(R.residual) +
                          "): A is not determined by this network");
   R.timings.total = seconds_since(t_start);
+  return R;
+}
+
+StaticSolveResult unloading_from_sticking(const StaticSolveResult& sticking, const ContactNetwork& net,
+                                          const SolveOptions& opt) {
+  const bool all_stick = sticking.options.contacts == ContactMode::frozen ||
+                         sticking.options.direction == Direction::unloading;
+  if (opt.contacts != ContactMode::sliding || opt.direction != Direction::unloading || opt.consistent || !all_stick ||
+      opt.geometric != sticking.options.geometric)
+    throw std::invalid_argument("unloading_from_sticking: needs a solve with every contact sticking and the same "
+                                "prestress terms, for a non-iterated sliding unloading solve");
+  const auto t_start = Clock::now();
+  const RattlerRemoval rattlers = remove_rattlers(net);
+  if (net.n_contacts() != sticking.n_contacts || rattlers.n_rattlers != sticking.n_rattlers ||
+      static_cast<std::size_t>(sticking.fluctuations.rows()) != sticking.n_unknowns)
+    throw std::invalid_argument("unloading_from_sticking: the solve given is of another network");
+  StaticSolveResult R = sticking;
+  R.options = opt;
+  R.n_sliding = 0;
+  const std::vector<std::uint8_t> candidate = cap_candidates(net, rattlers);
+  const std::vector<ContactState> states(net.n_contacts(), ContactState::sticking);
+  for (int m = 0; m < 6; ++m)
+    R.consistency[m] = check_column(net, R.dofs, rattlers, candidate, states, R.fluctuations.col(m), m,
+                                    opt.probe_strain, opt.column_sign[m], nullptr);
+  R.timings = Timings{};
+  R.timings.rattlers = R.timings.total = seconds_since(t_start);
   return R;
 }
 

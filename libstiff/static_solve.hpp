@@ -28,6 +28,9 @@ struct SolveOptions {
   Backend backend = Backend::automatic;
   IterativeOptions iterative;  // tolerance, cap and preconditioner of the iterative backends
   int max_active_set_iterations = 30;
+  // --consistent: re-solve a column by GMRES on the previous factors (false: factorise anew each
+  // time, the slower reference the benchmark compares with).
+  bool resolve_on_factors = true;
   double probe_strain = 1e-6;  // amplitude at which opening contacts are counted
   // Sense of column m's increment in the consistency check (+1: +eps^(m), -1: -eps^(m)); A's
   // column is d sigma / d eps either way, only the active set it is the tangent of changes.
@@ -41,6 +44,8 @@ struct ColumnConsistency {
   int n_start_sliding = 0;  // at the cap, assumed sticking, positive multiplier: would slide
   int n_opening = 0;        // f_N + probe_strain * d f_N < 0
   int iterations = 1;       // solves done for this column (> 1 with --consistent)
+  int gmres_iterations = 0; // of the re-solves on the previous factors (--consistent)
+  int factorisations = 0;   // re-solves that needed factors of their own (--consistent)
   bool converged = true;    // --consistent reached an active set with no violations
 };
 
@@ -79,5 +84,13 @@ struct StaticSolveResult {
 };
 
 StaticSolveResult static_solve(const ContactNetwork& network, const SolveOptions& options);
+
+// Sliding unloading (not iterated) keeps every contact sticking, so its K, load and A are those
+// of a solve already done with every contact sticking (frozen, same prestress terms) on the same
+// network: this copies that solve and adds only the consistency counts of the network's contacts
+// at the cap (its sliding flags, which may differ from the sticking solve's) for the unloading
+// senses in `options`. Equal to static_solve(network, options) without a factorisation.
+StaticSolveResult unloading_from_sticking(const StaticSolveResult& sticking, const ContactNetwork& network,
+                                          const SolveOptions& options);
 
 }  // namespace stiff

@@ -415,6 +415,46 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   }
   std::printf("  geometric on, consistent: max_m |A e_m - one-sided FD of apply_increment| / |A| = %.2e\n", worst);
   EXPECT_LT(worst, 1e-5);
+
+  // The re-solves on the previous factors (GMRES) reach what a factorisation per re-solve gives,
+  // with fewer factorisations.
+  stiff::SolveOptions ref_options = rg.options;
+  ref_options.resolve_on_factors = false;
+  const auto ref = stiff::static_solve(net, ref_options);
+  int resolves = 0, factorisations = 0, gmres = 0;
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_EQ(rg.consistency[m].n_sliding_assumed, ref.consistency[m].n_sliding_assumed) << m;
+    EXPECT_EQ(rg.consistency[m].iterations, ref.consistency[m].iterations) << m;
+    EXPECT_EQ(ref.consistency[m].gmres_iterations, 0) << m;
+    resolves += rg.consistency[m].iterations - 1;
+    factorisations += rg.consistency[m].factorisations;
+    gmres += rg.consistency[m].gmres_iterations;
+  }
+  std::printf("  re-solves %d: %d factorisations and %d GMRES iterations; |A - A_refactorised| / |A| = %.1e; "
+              "%.2f s against %.2f s\n", resolves, factorisations, gmres, rel(rg.A, ref.A), rg.timings.total,
+              ref.timings.total);
+  ASSERT_GT(resolves, 0);
+  EXPECT_LT(factorisations, resolves);
+  EXPECT_GT(gmres, 0);
+  EXPECT_LT(rel(rg.A, ref.A), 1e-9);
+
+  // Unloading sticks every contact: derived from the frozen solve, it equals its own solve.
+  stiff::SolveOptions unload = rg.options;
+  unload.direction = stiff::Direction::unloading;
+  unload.consistent = false;
+  unload.column_sign = {-1, -1, 1, -1, -1, -1};
+  const auto direct = stiff::static_solve(net, unload);
+  const auto derived = stiff::unloading_from_sticking(solve(net, true, stiff::Backend::automatic), net, unload);
+  EXPECT_LT(rel(derived.A, direct.A), 1e-12);
+  EXPECT_EQ(derived.n_sliding, 0u);
+  int would_slide = 0;
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_EQ(derived.consistency[m].n_start_sliding, direct.consistency[m].n_start_sliding) << m;
+    EXPECT_EQ(derived.consistency[m].n_opening, direct.consistency[m].n_opening) << m;
+    would_slide += derived.consistency[m].n_start_sliding;
+  }
+  std::printf("  unloading: %d contacts at the cap would slide (sum over columns)\n", would_slide);
+  EXPECT_THROW(stiff::unloading_from_sticking(rg, net, unload), std::invalid_argument);  // rg slides
 }
 
 }  // namespace
