@@ -90,12 +90,12 @@ class BlockJacobi {
   std::vector<double> inverse_;
 };
 
-// The LU factors of a nearby matrix as an Eigen preconditioner: compute() ignores the matrix.
+// The factors of a nearby matrix as an Eigen preconditioner: compute() ignores the matrix.
 class NearbyLu {
  public:
   using StorageIndex = int;
   enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic };
-  void set(const LuFactor* lu) { lu_ = lu; }
+  void set(const Factor* f) { factor_ = f; }
   template <typename MatType>
   NearbyLu& analyzePattern(const MatType&) { return *this; }
   template <typename MatType>
@@ -103,11 +103,11 @@ class NearbyLu {
   template <typename MatType>
   NearbyLu& compute(const MatType&) { return *this; }
   template <typename Rhs>
-  Eigen::VectorXd solve(const Rhs& b) const { return lu_->solve(Eigen::VectorXd(b)); }
+  Eigen::VectorXd solve(const Rhs& b) const { return factor_->solve(Eigen::VectorXd(b)); }
   Eigen::ComputationInfo info() const { return Eigen::Success; }
 
  private:
-  const LuFactor* lu_ = nullptr;
+  const Factor* factor_ = nullptr;
 };
 
 // Runs one Eigen iterative solver over the columns of B and fills the report.
@@ -232,13 +232,13 @@ Solution solve_iterative(const SparseMatrix& K, const Eigen::MatrixXd& B, Backen
   throw std::invalid_argument("solve_iterative: " + to_string(backend) + " is not an iterative backend");
 }
 
-Solution solve_near(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x0, const LuFactor& base,
+Solution solve_near(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x0, const Factor& base,
                     double tolerance, int max_iterations, int restart) {
   if (base.rows() != K.rows()) throw std::invalid_argument("solve_near: the base factors do not match K's size");
   Solution out;
   out.report.backend = "gmres";
-  out.report.method = "GMRES(" + std::to_string(restart) + ") on the LU factors of a nearby K";
-  out.report.preconditioner = "nearby LU";
+  out.report.method = "GMRES(" + std::to_string(restart) + ") on the factors of a nearby K";
+  out.report.preconditioner = "nearby factors";
   out.report.tolerance = tolerance;
   out.report.max_iterations = max_iterations;
   const auto t0 = Clock::now();

@@ -35,50 +35,17 @@ std::string cholmod_ordering(int o) {
   }
 }
 
-Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B) {
+Solution solve_cholmod(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const Factor>* keep) {
   Solution out;
-  out.report.backend = "cholmod";
-  cholmod_common c;
-  cholmod_start(&c);
-  c.quick_return_if_not_posdef = 1;
-  c.print = 0;  // failures are reported through SolverReport, not printed
-  // Always LL^T: a simplicial LDL^T would factorise an indefinite K without complaint, and
-  // "not positive definite" is a diagnostic we owe the user (an unstable network).
-  c.supernodal = CHOLMOD_SUPERNODAL;
-  cholmod_sparse A = cholmod_view(K, 1);  // upper triangle
-  auto t0 = Clock::now();
-  cholmod_factor* L = cholmod_analyze(&A, &c);
-  out.report.analyse_seconds = seconds_since(t0);
-  if (!L) {
-    cholmod_finish(&c);
-    throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c.status) + ")");
-  }
-  out.report.ordering = cholmod_ordering(L->ordering);
-  t0 = Clock::now();
-  cholmod_factorize(&A, L, &c);
-  out.report.factorise_seconds = seconds_since(t0);
-  out.report.method = L->is_super ? "supernodal LL^T" : (L->is_ll ? "simplicial LL^T" : "simplicial LDL^T");
-  out.report.factor_nonzeros = c.lnz;
-  out.report.flops = c.fl;
-  if (c.status == CHOLMOD_NOT_POSDEF || L->minor < L->n) {
-    out.report.failed = true;
-    out.report.problem = "K is not positive definite (CHOLMOD stopped at column " + std::to_string(L->minor) +
-                         " of " + std::to_string(L->n) + ")";
+  auto f = std::make_shared<const CholeskyFactor>(K, out.report);
+  if (out.report.failed) {
     out.x = Eigen::MatrixXd::Constant(B.rows(), B.cols(), std::nan(""));
-    cholmod_free_factor(&L, &c);
-    cholmod_finish(&c);
     return out;
   }
-  out.report.rcond = cholmod_rcond(L, &c);
-  t0 = Clock::now();
-  Eigen::MatrixXd rhs = B;
-  cholmod_dense b = cholmod_view(rhs);
-  cholmod_dense* X = cholmod_solve(CHOLMOD_A, L, &b, &c);
+  const auto t0 = Clock::now();
+  out.x = f->solve_all(B);
   out.report.solve_seconds = seconds_since(t0);
-  out.x = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(X->x), B.rows(), B.cols());
-  cholmod_free_dense(&X, &c);
-  cholmod_free_factor(&L, &c);
-  cholmod_finish(&c);
+  if (keep) *keep = std::move(f);
   return out;
 }
 
@@ -97,7 +64,7 @@ std::string umfpack_ordering(double o) {
 // Backward error above which a column solved without refinement is refined.
 constexpr double refine_above = 1e-13;
 
-Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const LuFactor>* keep) {
+Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const Factor>* keep) {
   Solution out;
   auto lu = std::make_shared<const LuFactor>(K, out.report);
   out.x.resize(B.rows(), B.cols());
@@ -150,6 +117,62 @@ Solution solve_eigen(const SparseMatrix& K, const Eigen::MatrixXd& B, const char
 }
 
 }  // namespace
+
+struct CholeskyFactor::Cholmod {
+  cholmod_common common;
+  cholmod_factor* L = nullptr;
+};
+
+CholeskyFactor::CholeskyFactor(const SparseMatrix& K, SolverReport& report)
+    : cholmod_(std::make_unique<Cholmod>()), rows_(static_cast<int>(K.rows())) {
+  report.backend = "cholmod";
+  cholmod_common& c = cholmod_->common;
+  cholmod_start(&c);
+  c.quick_return_if_not_posdef = 1;
+  c.print = 0;  // failures are reported through SolverReport, not printed
+  // Always LL^T: a simplicial LDL^T would factorise an indefinite K without complaint, and
+  // "not positive definite" is a diagnostic we owe the user (an unstable network).
+  c.supernodal = CHOLMOD_SUPERNODAL;
+  cholmod_sparse A = cholmod_view(K, 1);  // upper triangle
+  auto t0 = Clock::now();
+  cholmod_factor*& L = cholmod_->L;
+  L = cholmod_analyze(&A, &c);
+  report.analyse_seconds = seconds_since(t0);
+  if (!L) {
+    cholmod_finish(&c);
+    throw std::runtime_error("cholmod_analyze failed (status " + std::to_string(c.status) + ")");
+  }
+  report.ordering = cholmod_ordering(L->ordering);
+  t0 = Clock::now();
+  cholmod_factorize(&A, L, &c);
+  report.factorise_seconds = seconds_since(t0);
+  report.method = L->is_super ? "supernodal LL^T" : (L->is_ll ? "simplicial LL^T" : "simplicial LDL^T");
+  report.factor_nonzeros = c.lnz;
+  report.flops = c.fl;
+  if (c.status == CHOLMOD_NOT_POSDEF || L->minor < L->n) {
+    report.failed = true;
+    report.problem = "K is not positive definite (CHOLMOD stopped at column " + std::to_string(L->minor) + " of " +
+                     std::to_string(L->n) + ")";
+    return;
+  }
+  report.rcond = cholmod_rcond(L, &c);
+}
+
+CholeskyFactor::~CholeskyFactor() {
+  cholmod_free_factor(&cholmod_->L, &cholmod_->common);
+  cholmod_finish(&cholmod_->common);
+}
+
+Eigen::MatrixXd CholeskyFactor::solve_all(const Eigen::MatrixXd& B) const {
+  Eigen::MatrixXd rhs = B;
+  cholmod_dense b = cholmod_view(rhs);
+  cholmod_dense* X = cholmod_solve(CHOLMOD_A, cholmod_->L, &b, &cholmod_->common);
+  Eigen::MatrixXd x = Eigen::Map<Eigen::MatrixXd>(static_cast<double*>(X->x), B.rows(), B.cols());
+  cholmod_free_dense(&X, &cholmod_->common);
+  return x;
+}
+
+Eigen::VectorXd CholeskyFactor::solve(const Eigen::VectorXd& b) const { return solve_all(b); }
 
 LuFactor::LuFactor(const SparseMatrix& K, SolverReport& report) : K_(K) {
   report.backend = "umfpack";
@@ -277,7 +300,7 @@ double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eig
 }
 
 Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
-               const IterativeOptions& iterative, std::shared_ptr<const LuFactor>* keep) {
+               const IterativeOptions& iterative, std::shared_ptr<const Factor>* keep) {
   if (keep) keep->reset();
   if (K.rows() == 0) {
     Solution empty;
@@ -293,7 +316,7 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
                                 "(prestress or sliding terms); use --solver umfpack, eigen or iterative (bicgstab)");
   Solution s;
   switch (backend) {
-    case Backend::cholmod: s = solve_cholmod(K, B); break;
+    case Backend::cholmod: s = solve_cholmod(K, B, keep); break;
     case Backend::umfpack: s = solve_umfpack(K, B, keep); break;
     case Backend::cg:
     case Backend::bicgstab:

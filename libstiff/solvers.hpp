@@ -69,44 +69,74 @@ struct Solution {
   SolverReport report;
 };
 
-// An LU factorisation of K (UMFPACK, METIS ordering) kept for later solves: with K itself, or as
-// the preconditioner of systems near K (solve_near).
-class LuFactor {
+// Factors of a matrix kept for later solves: with the matrix itself, or as the preconditioner of
+// systems near it (solve_near).
+class Factor {
+ public:
+  virtual ~Factor() = default;
+  virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) const = 0;
+  virtual int rows() const = 0;
+};
+
+// LU factors of K (UMFPACK, METIS ordering).
+class LuFactor : public Factor {
  public:
   // Fills the report's analyse and factorise times, method, ordering, rcond, factor size and
   // flops; failed and problem when K is singular (a zero pivot). Throws when UMFPACK fails
   // otherwise (out of memory, with the estimate).
   LuFactor(const SparseMatrix& K, SolverReport& report);
-  ~LuFactor();
+  ~LuFactor() override;
   LuFactor(const LuFactor&) = delete;
   LuFactor& operator=(const LuFactor&) = delete;
-  // x = K^-1 b; `refine`: UMFPACK's iterative refinement (two steps) against K.
-  Eigen::VectorXd solve(const Eigen::VectorXd& b, bool refine = false) const;
-  int rows() const { return static_cast<int>(K_.rows()); }
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const override { return solve(b, false); }
+  // `refine`: UMFPACK's iterative refinement (two steps) against K.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, bool refine) const;
+  int rows() const override { return static_cast<int>(K_.rows()); }
 
  private:
   SparseMatrix K_;  // refinement and UMFPACK's solve read K's arrays
   void* numeric_ = nullptr;
 };
 
+// Cholesky factors LL^T of a symmetric K (CHOLMOD, supernodal, its default orderings), read from
+// K's upper triangle.
+class CholeskyFactor : public Factor {
+ public:
+  // Fills the report as LuFactor does; failed and problem when K is not positive definite (a
+  // simplicial LDL^T would factorise an indefinite K without complaint: LL^T is always used).
+  CholeskyFactor(const SparseMatrix& K, SolverReport& report);
+  ~CholeskyFactor() override;
+  CholeskyFactor(const CholeskyFactor&) = delete;
+  CholeskyFactor& operator=(const CholeskyFactor&) = delete;
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const override;
+  Eigen::MatrixXd solve_all(const Eigen::MatrixXd& B) const;  // all columns in one supernodal solve
+  int rows() const override { return rows_; }
+
+ private:
+  struct Cholmod;
+  std::unique_ptr<Cholmod> cholmod_;
+  int rows_ = 0;
+};
+
 // `symmetric` says K equals its transpose (CHOLMOD and Eigen's LDL^T read its upper triangle).
 // Backend::automatic is CHOLMOD when symmetric, UMFPACK otherwise. Asking CHOLMOD for a
 // non-symmetric K throws std::invalid_argument.
 // Iterative backends use `iterative`; asking cg for a non-symmetric K throws the same way.
-// `keep`, when given, receives the LU factors if UMFPACK was the backend (and is reset otherwise).
+// `keep`, when given, receives the factors if a direct backend of ours made them (CHOLMOD or
+// UMFPACK), and is reset otherwise.
 Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
-               const IterativeOptions& iterative = {}, std::shared_ptr<const LuFactor>* keep = nullptr);
+               const IterativeOptions& iterative = {}, std::shared_ptr<const Factor>* keep = nullptr);
 
 // The iterative backends (iterative.cpp); `backend` is cg, bicgstab or gmres.
 Solution solve_iterative(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
                          const IterativeOptions& options);
 
-// K x = b by restarted GMRES preconditioned with the LU factors of a nearby matrix (`base`),
+// K x = b by restarted GMRES preconditioned with the factors of a nearby matrix (`base`),
 // from the guess x0, to ||K x - b||_2 / ||b||_2 <= tolerance. When K - base has rank r, GMRES
 // reaches the answer within r + 1 iterations; a few contacts changing their slip state make r
 // small, and each iteration costs a pair of triangular solves instead of a new factorisation.
 // The report's method, iterations, relative_residual, converged and solve_seconds are filled.
-Solution solve_near(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x0, const LuFactor& base,
+Solution solve_near(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x0, const Factor& base,
                     double tolerance, int max_iterations, int restart);
 
 // Normwise backward error of each column, the largest (see SolverReport::residual).

@@ -167,7 +167,7 @@ void check_solution(const DofMap& dofs, const System& sys, const std::vector<int
 // All six columns of sys, directly (or iteratively with an iterative backend). `keep` receives
 // UMFPACK's factors when it solved the system.
 ColumnsSolved solve_columns(System& sys, const DofMap& dofs, const SolveOptions& opt, Timings& t,
-                            std::shared_ptr<const LuFactor>* keep = nullptr) {
+                            std::shared_ptr<const Factor>* keep = nullptr) {
   ColumnsSolved out;
   out.modes = sys.modes;
   const SparseMatrix& K_solve = sys.K_solve;
@@ -251,25 +251,85 @@ int break_even_iterations(const SolverReport& base, int columns) {
   return std::clamp(static_cast<int>(factorisation / per_iteration), resolve_min_iterations, resolve_max_iterations);
 }
 
-// Column m of sys by GMRES on the LU factors of a nearby system, from the guess x0 (scaled
-// units). Not converged: sys is left as it was, for a direct solve.
-ColumnsSolved resolve_column(System& sys, const DofMap& dofs, int m, const Eigen::VectorXd& x0, const LuFactor& base,
-                             int max_iterations, Timings& t) {
+// Columns `cols` of sys by GMRES on the factors of a nearby system, from the guesses x0 (scaled
+// units, dof x 6). Not converged: sys is left as it was, for a direct solve.
+ColumnsSolved resolve_columns(System& sys, const DofMap& dofs, const std::vector<int>& cols, const Eigen::MatrixXd& x0,
+                              const Factor& base, int max_iterations, Timings& t) {
   ColumnsSolved out;
   out.modes = sys.modes;
-  const Solution s =
-      solve_near(sys.K_solve, sys.L_scaled.col(m), x0, base, resolve_tolerance, max_iterations, resolve_restart);
-  t.solve += s.report.solve_seconds;
-  out.report = s.report;
-  out.converged = s.report.converged;
-  if (!out.converged) return out;
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(sys.K_solve.rows(), static_cast<Eigen::Index>(cols.size()));
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    const Solution s = solve_near(sys.K_solve, sys.L_scaled.col(cols[k]), x0.col(cols[k]), base, resolve_tolerance,
+                                  max_iterations, resolve_restart);
+    t.solve += s.report.solve_seconds;
+    const int iterations = out.report.iterations + s.report.iterations;
+    const double residual = k ? std::max(out.report.relative_residual, s.report.relative_residual)
+                              : s.report.relative_residual;
+    std::vector<int> per_column = out.report.column_iterations;
+    per_column.push_back(s.report.iterations);
+    out.report = s.report;
+    out.report.iterations = iterations;  // all columns together
+    out.report.relative_residual = residual;
+    out.report.column_iterations = per_column;
+    out.converged = s.report.converged;
+    if (!out.converged) return out;
+    x.col(static_cast<Eigen::Index>(k)) = s.x.col(0);
+  }
   const auto t_check = Clock::now();
   out.X = Eigen::MatrixXd::Zero(sys.K_solve.rows(), 6);
-  out.X.col(m) = sys.D.cwiseProduct(s.x.col(0));
-  check_solution(dofs, sys, {m}, s.x, true, out);
+  for (std::size_t k = 0; k < cols.size(); ++k) out.X.col(cols[k]) = sys.D.cwiseProduct(x.col(static_cast<Eigen::Index>(k)));
+  check_solution(dofs, sys, cols, x, true, out);
   t.checks += seconds_since(t_check);
   move_assembly(sys.assembly, out.assembly);
   return out;
+}
+
+// The prestress terms make K non-symmetric (turning tangential forces), but they are small
+// against the contacts' stiffnesses (f / r against K_N: about the overlap over the radius): with
+// every contact sticking, K without them is symmetric positive definite, and GMRES on its
+// Cholesky factors solves K with them in a few iterations. One CHOLMOD factorisation then
+// replaces UMFPACK's, several times slower on a contact network (bench/README.md: 2.4x at 1,000
+// spheres, 4x at 10,000). (A sliding K differs from it by one rank per sliding contact: with
+// hundreds of them GMRES took 5x longer than UMFPACK at 1,000 spheres, so it is not used there.)
+// Returns false (nothing solved) when CHOLMOD refuses the symmetric K or GMRES does not converge.
+constexpr int prestress_max_iterations = 100;
+
+bool solve_prestress_on_cholesky(System& sys, const ContactNetwork& net, const DofMap& dofs,
+                                 const RattlerRemoval& rattlers, const std::vector<ContactState>& states,
+                                 const SolveOptions& opt, Timings& t, ColumnsSolved& out) {
+  SolveOptions symmetric_options = opt;
+  symmetric_options.geometric = false;
+  System symmetric = prepare_system(net, dofs, rattlers, states, symmetric_options, t);
+  if (!symmetric.assembly.symmetric) return false;
+  SolverReport chol_report;
+  const CholeskyFactor chol(symmetric.K_solve, chol_report);
+  t.analyse += chol_report.analyse_seconds;
+  t.factorise += chol_report.factorise_seconds;
+  if (chol_report.failed || !(chol_report.rcond >= singular_rcond)) return false;
+  const auto t0 = Clock::now();
+  const Eigen::MatrixXd guess = chol.solve_all(symmetric.L_scaled);
+  t.solve += seconds_since(t0);
+  ColumnsSolved solved = resolve_columns(sys, dofs, {0, 1, 2, 3, 4, 5}, guess, chol, prestress_max_iterations, t);
+  if (!solved.converged) return false;
+  solved.report.backend = "cholmod+gmres";
+  solved.report.method = "GMRES on the supernodal LL^T factors of K without the prestress terms (" +
+                         std::to_string(solved.report.iterations) + " iterations for 6 columns)";
+  solved.report.ordering = chol_report.ordering;
+  solved.report.rcond = chol_report.rcond;  // of K without the prestress terms
+  solved.report.factor_nonzeros = chol_report.factor_nonzeros;
+  solved.report.flops = chol_report.flops;
+  solved.report.analyse_seconds = chol_report.analyse_seconds;
+  solved.report.factorise_seconds = chol_report.factorise_seconds;
+  solved.report.residual = backward_error(sys.K_solve, sys.D.cwiseInverse().asDiagonal() * solved.X, sys.L_scaled);
+  solved.converged = true;
+  move_assembly(solved.assembly, out.assembly);
+  out.X = std::move(solved.X);
+  out.modes = std::move(solved.modes);
+  out.report = std::move(solved.report);
+  out.residual = solved.residual;
+  out.solver_residual = solved.solver_residual;
+  out.converged = true;
+  return true;
 }
 
 struct Motion {
@@ -421,9 +481,13 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   // The consistent sliding solve re-solves single columns on nearby matrices: the base's LU
   // factors are kept for that (direct backends; an iterative one re-solves from scratch).
   const bool keep_factors = opt.contacts == ContactMode::sliding && opt.consistent && opt.resolve_on_factors;
-  std::shared_ptr<const LuFactor> base;
+  std::shared_ptr<const Factor> base;
   System sys = prepare_system(net, dofs, rattlers, states, opt, R.timings);
-  ColumnsSolved solved = solve_columns(sys, dofs, opt, R.timings, keep_factors ? &base : nullptr);
+  const bool all_stick = std::none_of(states.begin(), states.end(), [](ContactState s) { return s == ContactState::sliding; });
+  ColumnsSolved solved;
+  if (!(all_stick && opt.geometric && opt.backend == Backend::automatic && !sys.assembly.symmetric &&
+        solve_prestress_on_cholesky(sys, net, dofs, rattlers, states, opt, R.timings, solved)))
+    solved = solve_columns(sys, dofs, opt, R.timings, keep_factors ? &base : nullptr);
   R.A_affine = solved.assembly.stress_strain;
   R.asymmetry = solved.assembly.asymmetry;
   t0 = Clock::now();
@@ -454,8 +518,8 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
       Eigen::VectorXd guess = D_inverse.cwiseProduct(solved.X.col(m));
       // Every column starts on the base's factors; a column that needs its own keeps them for
       // its later re-solves, which then change only the few contacts of that iteration.
-      std::shared_ptr<const LuFactor> col_base = base;
-      std::vector<ContactState> base_states = states;  // the slip states col_base factorises
+      std::shared_ptr<const Factor> col_base = base;
+      std::vector<ContactState> col_base_states = states;  // the slip states col_base factorises
       int max_gmres = base ? break_even_iterations(solved.report, 6) : 0;
       int iterations = 1, gmres_iterations = 0, factorisations = 0;
       bool settled = false;
@@ -468,10 +532,12 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         // to that rank (a rank-one change of its tangent): past twice the break-even count the
         // attempt would most likely be wasted.
         std::size_t changed = 0;
-        for (std::size_t c = 0; c < col_states.size(); ++c) changed += col_states[c] != base_states[c];
+        for (std::size_t c = 0; c < col_states.size(); ++c) changed += col_states[c] != col_base_states[c];
         bool resolved = false;
         if (col_base && static_cast<int>(changed) <= 2 * max_gmres) {
-          again = resolve_column(col_sys, dofs, m, guess, *col_base, max_gmres, R.timings);
+          Eigen::MatrixXd guesses = Eigen::MatrixXd::Zero(guess.size(), 6);
+          guesses.col(m) = guess;
+          again = resolve_columns(col_sys, dofs, {m}, guesses, *col_base, max_gmres, R.timings);
           gmres_iterations += again.report.iterations;
           resolved = again.converged;
         }
@@ -479,7 +545,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
           again = solve_columns(col_sys, dofs, opt, R.timings, keep_factors ? &col_base : nullptr);
           if (col_base) {
             max_gmres = break_even_iterations(again.report, 6);
-            base_states = col_states;
+            col_base_states = col_states;
           }
           ++factorisations;
         }
