@@ -284,54 +284,6 @@ ColumnsSolved resolve_columns(System& sys, const DofMap& dofs, const std::vector
   return out;
 }
 
-// The prestress terms make K non-symmetric (turning tangential forces), but they are small
-// against the contacts' stiffnesses (f / r against K_N: about the overlap over the radius): with
-// every contact sticking, K without them is symmetric positive definite, and GMRES on its
-// Cholesky factors solves K with them in a few iterations. One CHOLMOD factorisation then
-// replaces UMFPACK's, several times slower on a contact network (bench/README.md: 2.4x at 1,000
-// spheres, 4x at 10,000). (A sliding K differs from it by one rank per sliding contact: with
-// hundreds of them GMRES took 5x longer than UMFPACK at 1,000 spheres, so it is not used there.)
-// Returns false (nothing solved) when CHOLMOD refuses the symmetric K or GMRES does not converge.
-constexpr int prestress_max_iterations = 100;
-
-bool solve_prestress_on_cholesky(System& sys, const ContactNetwork& net, const DofMap& dofs,
-                                 const RattlerRemoval& rattlers, const std::vector<ContactState>& states,
-                                 const SolveOptions& opt, Timings& t, ColumnsSolved& out) {
-  SolveOptions symmetric_options = opt;
-  symmetric_options.geometric = false;
-  System symmetric = prepare_system(net, dofs, rattlers, states, symmetric_options, t);
-  if (!symmetric.assembly.symmetric) return false;
-  SolverReport chol_report;
-  const CholeskyFactor chol(symmetric.K_solve, chol_report);
-  t.analyse += chol_report.analyse_seconds;
-  t.factorise += chol_report.factorise_seconds;
-  if (chol_report.failed || !(chol_report.rcond >= singular_rcond)) return false;
-  const auto t0 = Clock::now();
-  const Eigen::MatrixXd guess = chol.solve_all(symmetric.L_scaled);
-  t.solve += seconds_since(t0);
-  ColumnsSolved solved = resolve_columns(sys, dofs, {0, 1, 2, 3, 4, 5}, guess, chol, prestress_max_iterations, t);
-  if (!solved.converged) return false;
-  solved.report.backend = "cholmod+gmres";
-  solved.report.method = "GMRES on the supernodal LL^T factors of K without the prestress terms (" +
-                         std::to_string(solved.report.iterations) + " iterations for 6 columns)";
-  solved.report.ordering = chol_report.ordering;
-  solved.report.rcond = chol_report.rcond;  // of K without the prestress terms
-  solved.report.factor_nonzeros = chol_report.factor_nonzeros;
-  solved.report.flops = chol_report.flops;
-  solved.report.analyse_seconds = chol_report.analyse_seconds;
-  solved.report.factorise_seconds = chol_report.factorise_seconds;
-  solved.report.residual = backward_error(sys.K_solve, sys.D.cwiseInverse().asDiagonal() * solved.X, sys.L_scaled);
-  solved.converged = true;
-  move_assembly(solved.assembly, out.assembly);
-  out.X = std::move(solved.X);
-  out.modes = std::move(solved.modes);
-  out.report = std::move(solved.report);
-  out.residual = solved.residual;
-  out.solver_residual = solved.solver_residual;
-  out.converged = true;
-  return true;
-}
-
 struct Motion {
   Vec3 dl, theta_i, theta_j;
 };
@@ -483,11 +435,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   const bool keep_factors = opt.contacts == ContactMode::sliding && opt.consistent && opt.resolve_on_factors;
   std::shared_ptr<const Factor> base;
   System sys = prepare_system(net, dofs, rattlers, states, opt, R.timings);
-  const bool all_stick = std::none_of(states.begin(), states.end(), [](ContactState s) { return s == ContactState::sliding; });
-  ColumnsSolved solved;
-  if (!(all_stick && opt.geometric && opt.backend == Backend::automatic && !sys.assembly.symmetric &&
-        solve_prestress_on_cholesky(sys, net, dofs, rattlers, states, opt, R.timings, solved)))
-    solved = solve_columns(sys, dofs, opt, R.timings, keep_factors ? &base : nullptr);
+  ColumnsSolved solved = solve_columns(sys, dofs, opt, R.timings, keep_factors ? &base : nullptr);
   R.A_affine = solved.assembly.stress_strain;
   R.asymmetry = solved.assembly.asymmetry;
   t0 = Clock::now();

@@ -179,16 +179,10 @@ TEST(LibdemPackings, IsotropicRandomPacking) {
   EXPECT_LT(u.residual, 1e-10);
   EXPECT_LT(g.residual, 1e-10);
 
-  // The default, prestress terms on: K is not symmetric; GMRES on the Cholesky factors of K
-  // without them gives what UMFPACK's LU does. The tensor moves by ~p/B.
+  // The default, prestress terms on: K is not symmetric (UMFPACK); the tensor moves by ~p/B.
   const auto d = solve(net, true, stiff::Backend::automatic);
   print("frozen, geometric on (default)", d);
-  const auto d_lu = solve(net, true, stiff::Backend::umfpack);
-  std::printf("  cholmod+gmres vs UMFPACK %.2e (%.2f s against %.2f s)\n", rel(d.A, d_lu.A), d.timings.total,
-              d_lu.timings.total);
-  EXPECT_EQ(d.solver.backend, "cholmod+gmres");
-  EXPECT_EQ(d_lu.solver.backend, "umfpack");
-  EXPECT_LT(rel(d.A, d_lu.A), 1e-10);
+  EXPECT_EQ(d.solver.backend, "umfpack");
   EXPECT_LT(d.residual, 1e-10);
   expect_coherent_diagnostics(d);
   EXPECT_LT(isotropy_distance(d.A), 5e-2);

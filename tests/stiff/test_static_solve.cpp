@@ -66,12 +66,7 @@ TEST(StaticSolve, BackendsAgreeNonSymmetricAndCholmodRefuses) {
   const auto u = run(net, true, stiff::Backend::umfpack);
   const auto e = run(net, true, stiff::Backend::eigen);
   EXPECT_GT(u.asymmetry, 1e-8);  // the carried tangential forces make K non-symmetric
-  // The default: GMRES on the Cholesky factors of K without the prestress terms, as exact.
-  const auto a = run(net, true, stiff::Backend::automatic);
-  EXPECT_EQ(a.solver.backend, "cholmod+gmres");
-  EXPECT_GT(a.solver.iterations, 0);
-  EXPECT_LT(rel(a.A, u.A), 1e-10);
-  EXPECT_LT(a.residual, 1e-10);
+  EXPECT_EQ(run(net, true, stiff::Backend::automatic).solver.backend, "umfpack");
   EXPECT_LT(rel(e.A, u.A), 1e-10);
   EXPECT_THROW(run(net, true, stiff::Backend::cholmod), std::invalid_argument);
 }
