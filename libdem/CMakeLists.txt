@@ -23,3 +23,6 @@ target_compile_definitions(dem PRIVATE
   GRANSTIFF_GIT_HASH="${GRANSTIFF_GIT_HASH}"
   GRANSTIFF_BUILD_FLAGS="${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
 target_compile_options(dem PRIVATE -Wall -Wextra)
+# sqrt is correctly rounded either way; without errno to set it is a pure instruction the
+# compiler may share between the Hertz force and the stiffnesses (bit-exact, unlike -ffast-math).
+target_compile_options(dem PRIVATE -fno-math-errno)

@@ -60,7 +60,7 @@ struct HertzMindlin {
 // n_old to n_new, then a twist by `twist` radians about n_new (the pair's mean spin about the
 // normal over the increment). Both are exact rotations, so |f_T| is preserved and f_T stays
 // perpendicular to n. Linearised: d f_T = -n (f_T . dn) + twist n x f_T.
-inline Vec3 carry_tangential(const Vec3& ft, const Vec3& n_old, const Vec3& n_new, double twist) {
+[[gnu::always_inline]] inline Vec3 carry_tangential(const Vec3& ft, const Vec3& n_old, const Vec3& n_new, double twist) {
   // Rotation taking unit a to unit b, applied to v: v c + k x v + k (k.v) / (1 + c), with
   // k = a x b, c = a.b (Rodrigues with (1 - c)/|k|^2 = 1/(1 + c)): no square root, no division
   // by a vanishing |k|. Contacts never turn by anything near pi in one increment.
@@ -96,7 +96,7 @@ struct ContactResult {
 // One increment of the tangential law: carry the old force into the new frame, add the elastic
 // response to the tangential part of the relative displacement increment `slip`, cap at
 // mu f_N. `slip` is the displacement of j's contact point relative to i's over the increment.
-inline Vec3 tangential_update(const HertzMindlin& law, const TangentialHistory& old, const Vec3& n,
+[[gnu::always_inline]] inline Vec3 tangential_update(const HertzMindlin& law, const TangentialHistory& old, const Vec3& n,
                               double twist, double f_N, double K_T, const Vec3& slip,
                               bool& sliding) {
   Vec3 ft = old.normal.squaredNorm() > 0 ? carry_tangential(old.force, old.normal, n, twist)

@@ -76,7 +76,7 @@ void Engine::set_friction(double mu) {
 }
 
 void Engine::initialise_forces() {
-  const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_);
+  const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_, workspace_);
   stress_ = s.stress;
   update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
 }
@@ -95,30 +95,59 @@ void Engine::update_time_step(double k_normal, double k_tangential) {
 // Half-kick with Cundall's local non-viscous damping: each force component is reduced by
 // alpha |F| against the velocity's sign, so damping acts on accelerating motion only and needs
 // no tuning to a frequency (what makes it fit for quasi-static relaxation).
+namespace {
+
+Vec3 damped(const Vec3& force, const Vec3& velocity, double alpha) {
+  Vec3 f = force;
+  if (alpha > 0)
+    for (int c = 0; c < 3; ++c) {
+      const double v = velocity[c];
+      if (v != 0.0) f[c] -= alpha * std::abs(f[c]) * (v > 0 ? 1.0 : -1.0);
+    }
+  return f;
+}
+
+void kick_particle(Particles& p, std::int64_t a, double half_dt, double alpha, bool spins) {
+  p.velocity[a] += (half_dt / p.mass[a]) * damped(p.force[a], p.velocity[a], alpha);
+  if (spins)
+    p.angular_velocity[a] += (half_dt / p.inertia[a]) * damped(p.torque[a], p.angular_velocity[a], alpha);
+}
+
+}  // namespace
+
+double Engine::kick_damping() const {
+  return settings_.relaxation == Relaxation::local_damping ? settings_.damping : 0.0;
+}
+
 void Engine::kick(double half_dt) {
   Particles& p = state_.particles;
-  const double alpha = settings_.relaxation == Relaxation::local_damping ? settings_.damping : 0.0;
+  const double alpha = kick_damping();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const bool spins = p.rotates();
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
+  for (std::int64_t a = 0; a < n; ++a) kick_particle(p, a, half_dt, alpha, spins);
+}
+
+// The first half-kick and the drift in one sweep over the particles, measuring on the way the
+// largest displacement since the pair list was built (the rebuild criterion): one pass over the
+// particle arrays and one parallel region instead of three. Returns the largest squared
+// Cartesian displacement.
+double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
+  Particles& p = state_.particles;
+  const double alpha = kick_damping();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const bool spins = p.rotates();
+  const Mat3& H = state_.cell.H;
+  const std::vector<Vec3>& at_build = state_.pairs.position_at_build;
+  const bool listed = at_build.size() == p.size();
+  double max_disp2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
   for (std::int64_t a = 0; a < n; ++a) {
-    Vec3 f = p.force[a];
-    if (alpha > 0)
-      for (int c = 0; c < 3; ++c) {
-        const double v = p.velocity[a][c];
-        if (v != 0.0) f[c] -= alpha * std::abs(f[c]) * (v > 0 ? 1.0 : -1.0);
-      }
-    p.velocity[a] += (half_dt / p.mass[a]) * f;
-    if (spins) {
-      Vec3 t = p.torque[a];
-      if (alpha > 0)
-        for (int c = 0; c < 3; ++c) {
-          const double w = p.angular_velocity[a][c];
-          if (w != 0.0) t[c] -= alpha * std::abs(t[c]) * (w > 0 ? 1.0 : -1.0);
-        }
-      p.angular_velocity[a] += (half_dt / p.inertia[a]) * t;
-    }
+    kick_particle(p, a, 0.5 * dt, alpha, spins);
+    p.position[a] += dt * (H_inv * p.velocity[a]);
+    if (listed) max_disp2 = std::max(max_disp2, (H * (p.position[a] - at_build[a])).squaredNorm());
   }
+  return max_disp2;
 }
 
 void Engine::fire_mix() {
@@ -170,18 +199,13 @@ void Engine::advance(const Mat3& D) {
   const double dt = state_.time_step;
   state_.servo.strain_rate = D;
 
-  kick(0.5 * dt);
   const Mat3 H_old = state_.cell.H;
   state_.cell.H = (Mat3::Identity() + dt * D) * H_old;
   state_.strain += dt * 0.5 * (D + D.transpose());
-  const Mat3 H_inv = state_.cell.H.inverse();
-  Particles& p = state_.particles;
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::int64_t a = 0; a < n; ++a) p.position[a] += dt * (H_inv * p.velocity[a]);
-
-  if (needs_rebuild(state_.pairs, p, state_.cell)) rebuild_pairs();
-  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_);
+  const double max_disp2 = kick_and_drift(dt, state_.cell.H.inverse());
+  const bool listed = state_.pairs.position_at_build.size() == state_.particles.size();
+  if (!listed || needs_rebuild(state_.pairs, max_disp2, state_.cell)) rebuild_pairs();
+  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_);
   stress_ = s.stress;
   kick(0.5 * dt);
   if (settings_.relaxation == Relaxation::fire) fire_mix();

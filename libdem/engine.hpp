@@ -3,6 +3,7 @@
 // Cundall's local non-viscous damping for quasi-static relaxation, and a time step derived from
 // the stiffest current contact.
 #include "libdem/contact_law.hpp"
+#include "libdem/forces.hpp"
 #include "libdem/servo.hpp"
 #include "libdem/state.hpp"
 
@@ -57,6 +58,8 @@ class Engine {
   void rebuild_pairs();
   void advance(const Mat3& velocity_gradient);
   void kick(double half_dt);
+  double kick_and_drift(double dt, const Mat3& H_inv);
+  double kick_damping() const;
   void fire_mix();
   void update_time_step(double k_normal, double k_tangential);
 
@@ -66,6 +69,7 @@ class Engine {
   double min_mass_ = 0, min_radius_ = 0;
   Mat3 stress_ = Mat3::Zero();
   std::int64_t rebuilds_ = 0;
+  ForceWorkspace workspace_;  // scratch of the force routine, reused across steps (no state)
 };
 
 }  // namespace dem

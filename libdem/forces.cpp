@@ -19,122 +19,235 @@ void resize_pair_forces(PairForces& pf, std::size_t n) {
   pf.distance.resize(n);
 }
 
-// One kernel per scene kind, chosen once: a frictionless scene never touches history or spins.
-template <bool Friction>
-ForceSummary evaluate_pairs(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                            State& state) {
-  const Particles& p = state.particles;
-  const PairList& pairs = state.pairs;
-  PairForces& out = state.pair_forces;
-  ContactHistory& hist = state.history;
-  const Mat3& H = state.cell.H;
-  // The branch at the start of the increment is l_old = H_old ds_old with
-  // ds_old = ds_new - dt H^-1 v_rel, so dl = dH ds_old + dt v_rel exactly.
-  const Mat3 dH_Hinv_dt = cell_increment * H.inverse() * dt;
-  const std::int64_t n_pairs = static_cast<std::int64_t>(pairs.size());
-  double kn_max = 0, kt_max = 0;
+// What the kernel needs of one increment, computed once per evaluation. Held by value: each
+// thread takes its own copy, which no store through the pair arrays can alias.
+struct Increment {
+  HertzMindlin law;
+  Mat3 H;                // cell at the end of the increment
+  Mat3 cell_increment;   // dH = H_end - H_start
+  Mat3 dH_Hinv_dt;       // dH H^-1 dt (see pair_force)
+  double dt;
+};
 
-#pragma omp parallel for schedule(static) reduction(max : kn_max, kt_max) if (n_pairs > 4 * parallel_threshold)
-  for (std::int64_t k = 0; k < n_pairs; ++k) {
-    const std::int32_t i = pairs.first[k], j = pairs.second[k];
-    const Vec3 ds = p.position[j] + pairs.shift[k].cast<double>() - p.position[i];
-    const Vec3 l = H * ds;
-    const double r = l.norm();
-    const double Ri = p.radius[i], Rj = p.radius[j];
-    const double overlap = Ri + Rj - r;
-    out.distance[k] = r;
-    out.overlap[k] = overlap;
-    if (overlap <= 0.0) {
-      out.force[k].setZero();
-      out.normal[k].setZero();
-      out.normal_force[k] = 0.0;
-      if constexpr (Friction) {
-        hist.tangential_force[k].setZero();
-        hist.normal[k].setZero();
-        hist.sliding[k] = 0;
-      }
-      continue;
-    }
-    const Vec3 n = l / r;
-    const double R_eff = HertzMindlin::effective_radius(Ri, Rj);
-    const double f_N = law.normal_force(overlap, R_eff);
-    kn_max = std::max(kn_max, law.normal_stiffness(overlap, R_eff));
-    out.normal[k] = n;
-    out.normal_force[k] = f_N;
-    Vec3 F = f_N * n;
-    if constexpr (Friction) {
-      const double K_T = law.tangential_stiffness(overlap, R_eff);
-      kt_max = std::max(kt_max, K_T);
-      const Vec3 v_rel = p.velocity[j] - p.velocity[i];
-      const Vec3 dl = cell_increment * ds - dH_Hinv_dt * v_rel + dt * v_rel;
-      const double arm_i = Ri - 0.5 * overlap, arm_j = Rj - 0.5 * overlap;
-      const Vec3 spin = arm_i * p.angular_velocity[i] + arm_j * p.angular_velocity[j];
-      // Displacement of j's contact point relative to i's over the increment.
-      const Vec3 slip = dl - dt * spin.cross(n);
-      const double twist = 0.5 * dt * (p.angular_velocity[i] + p.angular_velocity[j]).dot(n);
-      TangentialHistory old{hist.tangential_force[k], hist.normal[k], hist.sliding[k] != 0};
-      bool sliding = false;
-      const Vec3 ft = tangential_update(law, old, n, twist, f_N, K_T, slip, sliding);
-      hist.tangential_force[k] = ft;
-      hist.normal[k] = n;
-      hist.sliding[k] = sliding;
-      F += ft;
-    }
-    out.force[k] = F;
+// Raw views of the arrays one sweep reads and writes, taken once per pass. Through the
+// std::vectors of State the compiler would reload every data pointer after each store of a
+// sliding flag (a byte store may alias anything), several loads per array per pair.
+struct PairArrays {
+  const std::int32_t* first;
+  const std::int32_t* second;
+  const Int3* shift;
+  const Vec3* position;
+  const Vec3* velocity;
+  const Vec3* angular_velocity;  // friction only
+  const double* radius;
+  Vec3* force;                   // state.pair_forces
+  Vec3* normal;
+  double* normal_force;
+  double* overlap;
+  double* distance;
+  Vec3* tangential_force;        // state.history (friction only)
+  Vec3* history_normal;
+  std::uint8_t* sliding;
+
+  static PairArrays of(State& s) {
+    Particles& p = s.particles;
+    PairForces& f = s.pair_forces;
+    ContactHistory& h = s.history;
+    return {s.pairs.first.data(),  s.pairs.second.data(),   s.pairs.shift.data(),
+            p.position.data(),     p.velocity.data(),       p.angular_velocity.data(),
+            p.radius.data(),       f.force.data(),          f.normal.data(),
+            f.normal_force.data(), f.overlap.data(),        f.distance.data(),
+            h.tangential_force.data(), h.normal.data(),     h.sliding.data()};
   }
-  return {kn_max, kt_max, Mat3::Zero()};
+};
+
+// The pair's force and what the first particle's sums need of it.
+struct PairOutcome {
+  Vec3 force;                // F on `second` (-F on `first`)
+  Vec3 moment;               // n x F (with friction): the torque is -arm n x F on both particles
+  Vec3 normal;               // n
+  double distance;           // |l|
+  double half_overlap;       // delta / 2 (the lever arms are R - delta / 2)
+  double normal_stiffness;   // K_N (time step)
+  double tangential_stiffness;
+  bool touching;
+};
+
+// One pair over the increment: the contact law, the pair's slot of state.pair_forces and (with
+// friction) of state.history. The arithmetic is that of the contact law, term by term, so the
+// pair forces do not depend on how the pairs are swept.
+template <bool Friction, bool CellMoves>
+inline PairOutcome pair_force(const Increment& inc, std::int64_t k, const PairArrays& a) {
+  const std::int32_t i = a.first[k], j = a.second[k];
+  const Vec3 ds = a.position[j] + a.shift[k].cast<double>() - a.position[i];
+  const Vec3 l = inc.H * ds;
+  const double r = l.norm();
+  const double Ri = a.radius[i], Rj = a.radius[j];
+  const double overlap = Ri + Rj - r;
+  a.distance[k] = r;
+  a.overlap[k] = overlap;
+  if (overlap <= 0.0) {
+    a.force[k].setZero();
+    a.normal[k].setZero();
+    a.normal_force[k] = 0.0;
+    if constexpr (Friction) {
+      a.tangential_force[k].setZero();
+      a.history_normal[k].setZero();
+      a.sliding[k] = 0;
+    }
+    return {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), r, 0.0, 0.0, 0.0, false};
+  }
+  const Vec3 n = l / r;
+  const double R_eff = HertzMindlin::effective_radius(Ri, Rj);
+  const double f_N = inc.law.normal_force(overlap, R_eff);
+  const double K_N = inc.law.normal_stiffness(overlap, R_eff);
+  double K_T = 0;
+  a.normal[k] = n;
+  a.normal_force[k] = f_N;
+  Vec3 F = f_N * n;
+  if constexpr (Friction) {
+    K_T = inc.law.tangential_stiffness(overlap, R_eff);
+    const Vec3 v_rel = a.velocity[j] - a.velocity[i];
+    // The branch at the start of the increment is l_old = H_old ds_old with
+    // ds_old = ds_new - dt H^-1 v_rel, so dl = dH ds_old + dt v_rel exactly. A cell held still
+    // (dH exactly zero) adds nothing but the signs of exact zeros: skip the two products.
+    Vec3 dl;
+    if constexpr (CellMoves) dl = inc.cell_increment * ds - inc.dH_Hinv_dt * v_rel + inc.dt * v_rel;
+    else dl = inc.dt * v_rel;
+    const double arm_i = Ri - 0.5 * overlap, arm_j = Rj - 0.5 * overlap;
+    const Vec3& w_i = a.angular_velocity[i];
+    const Vec3& w_j = a.angular_velocity[j];
+    const Vec3 spin = arm_i * w_i + arm_j * w_j;
+    // Displacement of j's contact point relative to i's over the increment.
+    const Vec3 slip = dl - inc.dt * spin.cross(n);
+    const double twist = 0.5 * inc.dt * (w_i + w_j).dot(n);
+    const TangentialHistory old{a.tangential_force[k], a.history_normal[k], a.sliding[k] != 0};
+    bool sliding = false;
+    const Vec3 ft = tangential_update(inc.law, old, n, twist, f_N, K_T, slip, sliding);
+    a.tangential_force[k] = ft;
+    a.history_normal[k] = n;
+    a.sliding[k] = sliding;
+    F += ft;
+  }
+  a.force[k] = F;
+  return {F, Friction ? Vec3(n.cross(F)) : Vec3::Zero(), n, r, 0.5 * overlap, K_N, K_T, true};
 }
 
-// Fixed-order gather: each particle sums its own pairs in adjacency order. The Love–Weber stress
-// is summed on the way (each pair once, by its `first` particle) in fixed chunks of particles, so
-// it too is bitwise independent of the thread count.
-template <bool Friction>
-Mat3 gather(State& state) {
-  Particles& p = state.particles;
-  const PairList& pairs = state.pairs;
-  const PairForces& pf = state.pair_forces;
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+// Pass 1, over particles: each pair is evaluated once, by its `first` particle, which sums its
+// own side (-F, -arm_i n x F) on the way; so does the Love–Weber virial (each pair once, by its
+// `first`, in adjacency order, in fixed chunks of particles: bitwise independent of the thread
+// count and the order contact_stress() uses). With pairs grouped by `first` (build_pairs emits
+// them so) the sweep reads and writes the pair arrays in order.
+template <bool Friction, bool CellMoves>
+ForceSummary first_side_pass(const Increment& shared_inc, State& state,
+                             std::vector<SecondSideTerm>& second_side_terms) {
+  const PairArrays arrays = PairArrays::of(state);
+  const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
+  const std::int32_t* adjacency = state.pairs.adjacency.data();
+  Vec3* particle_force = state.particles.force.data();
+  Vec3* particle_torque = state.particles.torque.data();
+  SecondSideTerm* second_side = second_side_terms.data();
+  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
   constexpr std::int64_t chunk = gather_chunk;
   const std::int64_t n_chunks = (n + chunk - 1) / chunk;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::int64_t c = 0; c < n_chunks; ++c) {
-    Mat3 virial = Mat3::Zero();
-    const std::int64_t end = std::min(n, (c + 1) * chunk);
-    for (std::int64_t a = c * chunk; a < end; ++a) {
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
-        const std::int32_t k = pairs.adjacency[e] >> 1;
-        const bool is_second = pairs.adjacency[e] & 1;
-        if (pf.overlap[k] <= 0.0) continue;
-        const Vec3& F = pf.force[k];
-        if (is_second) {
-          f += F;
-        } else {
-          f -= F;
-          virial.noalias() += (pf.distance[k] * F) * pf.normal[k].transpose();
+  double kn_max = 0, kt_max = 0;
+#pragma omp parallel reduction(max : kn_max, kt_max) if (n > parallel_threshold)
+  {
+    const Increment inc = shared_inc;
+    const PairArrays a = arrays;
+#pragma omp for schedule(static)
+    for (std::int64_t c = 0; c < n_chunks; ++c) {
+      Mat3 virial = Mat3::Zero();
+      const std::int64_t end = std::min(n, (c + 1) * chunk);
+      for (std::int64_t i = c * chunk; i < end; ++i) {
+        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+        for (std::int32_t e = adjacency_offset[i]; e < adjacency_offset[i + 1]; ++e) {
+          if (adjacency[e] & 1) continue;  // `i` is second: evaluated by the pair's first
+          const std::int32_t k = adjacency[e] >> 1;
+          const PairOutcome o = pair_force<Friction, CellMoves>(inc, k, a);
+          if (!o.touching) {
+            if constexpr (Friction) second_side[k] = {Vec3::Zero(), Vec3::Zero()};
+            continue;
+          }
+          kn_max = std::max(kn_max, o.normal_stiffness);
+          kt_max = std::max(kt_max, o.tangential_stiffness);
+          f -= o.force;
+          virial.noalias() += (o.distance * o.force) * o.normal.transpose();
+          if constexpr (Friction) {
+            // Torque about the centre: contact point at +arm n from `first`, -arm n from
+            // `second`; both give -arm n x F.
+            t -= (a.radius[i] - o.half_overlap) * o.moment;
+            second_side[k] = {o.force, (a.radius[a.second[k]] - o.half_overlap) * o.moment};
+          }
         }
-        if constexpr (Friction) {
-          // Torque about the centre: contact point at +arm n from `first`, -arm n from
-          // `second`; both give -arm n x F.
-          const double arm = p.radius[a] - 0.5 * pf.overlap[k];
-          t -= arm * pf.normal[k].cross(F);
-        }
+        particle_force[i] = f;
+        if constexpr (Friction) particle_torque[i] = t;
       }
-      p.force[a] = f;
-      if constexpr (Friction) p.torque[a] = t;
+      partial[static_cast<std::size_t>(c)] = virial;
     }
-    partial[static_cast<std::size_t>(c)] = virial;
   }
   Mat3 virial = Mat3::Zero();
   for (const Mat3& v : partial) virial += v;
-  return -0.5 * (virial + virial.transpose()) / state.cell.volume();
+  return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume()};
+}
+
+// Pass 2, over particles: each adds the pairs where it is `second`, in adjacency order, after its
+// own side. A fixed order per particle, so bitwise the same for any thread count. Terms of pairs
+// not touching are exact zeros (adding them changes nothing).
+template <bool Friction>
+void second_side_pass(State& state, const std::vector<SecondSideTerm>& second_side_terms) {
+  const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
+  const std::int32_t* adjacency = state.pairs.adjacency.data();
+  const SecondSideTerm* second_side = second_side_terms.data();
+  const Vec3* pair_force = state.pair_forces.force.data();
+  Vec3* particle_force = state.particles.force.data();
+  Vec3* particle_torque = state.particles.torque.data();
+  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Vec3 f = particle_force[i], t = Friction ? particle_torque[i] : Vec3::Zero();
+    for (std::int32_t e = adjacency_offset[i]; e < adjacency_offset[i + 1]; ++e) {
+      if (!(adjacency[e] & 1)) continue;
+      const std::int32_t k = adjacency[e] >> 1;
+      if constexpr (Friction) {
+        f += second_side[k].force;
+        t -= second_side[k].torque;
+      } else {
+        f += pair_force[k];
+      }
+    }
+    particle_force[i] = f;
+    if constexpr (Friction) particle_torque[i] = t;
+  }
+}
+
+// One kernel per scene kind, chosen once: a frictionless scene never touches history or spins.
+template <bool Friction>
+ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                      State& state, ForceWorkspace& workspace) {
+  const Increment inc{law, state.cell.H, cell_increment, cell_increment * state.cell.H.inverse() * dt, dt};
+  // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
+  if constexpr (Friction) workspace.second_side.resize(state.pairs.size());
+  // Without friction the cell's motion does not enter (no tangential slip): one kernel.
+  const bool cell_moves = Friction && cell_increment != Mat3::Zero();
+  const ForceSummary s =
+      cell_moves ? first_side_pass<Friction, true>(inc, state, workspace.second_side)
+                 : first_side_pass<Friction, false>(inc, state, workspace.second_side);
+  second_side_pass<Friction>(state, workspace.second_side);
+  return s;
 }
 
 }  // namespace
 
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state) {
+  ForceWorkspace workspace;
+  return evaluate_forces(law, cell_increment, dt, state, workspace);
+}
+
+ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                             State& state, ForceWorkspace& workspace) {
   const std::size_t n_pairs = state.pairs.size();
   resize_pair_forces(state.pair_forces, n_pairs);
   Particles& p = state.particles;
@@ -148,13 +261,9 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
       state.history.normal.assign(n_pairs, Vec3::Zero());
       state.history.sliding.assign(n_pairs, 0);
     }
-    ForceSummary s = evaluate_pairs<true>(law, cell_increment, dt, state);
-    s.stress = gather<true>(state);
-    return s;
+    return evaluate<true>(law, cell_increment, dt, state, workspace);
   }
-  ForceSummary s = evaluate_pairs<false>(law, cell_increment, dt, state);
-  s.stress = gather<false>(state);
-  return s;
+  return evaluate<false>(law, cell_increment, dt, state, workspace);
 }
 
 Mat3 contact_stress(const State& state) {

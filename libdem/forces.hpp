@@ -17,6 +17,20 @@ struct ForceSummary {
   Mat3 stress = Mat3::Zero();           // Love–Weber contact stress, Pa, tension positive
 };
 
+// What the second particle of a pair receives: +F and the torque term arm_j n x F (exact zeros
+// when the pair is not touching). The pair sweep writes it, the second-side gather sums it.
+struct SecondSideTerm {
+  Vec3 force;
+  Vec3 torque;
+};
+
+// Scratch memory of the force routine, kept between calls so that a step allocates nothing. It
+// carries nothing from one call to the next: any workspace, fresh or reused, gives the same
+// result.
+struct ForceWorkspace {
+  std::vector<SecondSideTerm> second_side;  // per pair (friction only)
+};
+
 // Positions and cell in `state` are those at the END of the increment; the motion over the
 // increment is dt * particles.velocity (Cartesian, fluctuation part), dt * angular_velocity, and
 // cell_increment = H_end - H_start. Advances state.history, fills state.pair_forces,
@@ -24,6 +38,9 @@ struct ForceSummary {
 // is computed and no torque is written.
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state);
+// The same with caller-owned scratch memory (the engine keeps one across steps).
+ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                             State& state, ForceWorkspace& workspace);
 
 // Love–Weber stress of the last evaluation, summed exactly as evaluate_forces sums it.
 Mat3 contact_stress(const State& state);

@@ -117,6 +117,10 @@ bool needs_rebuild(const PairList& pairs, const Particles& particles, const Cell
   double max_disp2 = 0;
   for (std::size_t k = 0; k < particles.size(); ++k)
     max_disp2 = std::max(max_disp2, (cell.H * (particles.position[k] - pairs.position_at_build[k])).squaredNorm());
+  return needs_rebuild(pairs, max_disp2, cell);
+}
+
+bool needs_rebuild(const PairList& pairs, double max_disp2, const Cell& cell) {
   const double stretch = stretch_since(pairs.cell_at_build, cell.H);
   // A pair outside the list had |l0| > 2 R_max + skin; it can touch only if
   // 2 d_max + stretch (2 R_max + skin) > skin.

@@ -33,6 +33,9 @@ PairList build_pairs(Particles& particles, const Cell& cell, double skin);
 // fluctuation displacement since the build plus the stretch of any branch by the cell's
 // deformation since the build exceed the skin (DESIGN.md §7).
 bool needs_rebuild(const PairList& pairs, const Particles& particles, const Cell& cell);
+// The same criterion given the largest squared Cartesian displacement H (s - s_build) since the
+// build, for a caller that measures it while it moves the particles anyway.
+bool needs_rebuild(const PairList& pairs, double max_displacement2, const Cell& cell);
 
 // Every pair in contact range by brute force over all images within one cell of the minimum:
 // the reference the cell-list build is tested against.
