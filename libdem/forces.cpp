@@ -64,10 +64,9 @@ struct PairArrays {
 // The pair's force and what the first particle's sums need of it.
 struct PairOutcome {
   Vec3 force;                // F on `second` (-F on `first`)
-  Vec3 moment;               // n x F (with friction): the torque is -arm n x F on both particles
+  Vec3 moment;               // n x F (with friction; zero if not touching): the torque is -arm n x F on both
   Vec3 normal;               // n
   double distance;           // |l|
-  double half_overlap;       // delta / 2 (the lever arms are R - delta / 2)
   double normal_stiffness;   // K_N (time step)
   double tangential_stiffness;
   bool touching;
@@ -95,7 +94,7 @@ inline PairOutcome pair_force(const Increment& inc, std::int64_t k, const PairAr
       a.history_normal[k].setZero();
       a.sliding[k] = 0;
     }
-    return {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), r, 0.0, 0.0, 0.0, false};
+    return {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), r, 0.0, 0.0, false};
   }
   const Vec3 n = l / r;
   const double R_eff = HertzMindlin::effective_radius(Ri, Rj);
@@ -130,23 +129,20 @@ inline PairOutcome pair_force(const Increment& inc, std::int64_t k, const PairAr
     F += ft;
   }
   a.force[k] = F;
-  return {F, Friction ? Vec3(n.cross(F)) : Vec3::Zero(), n, r, 0.5 * overlap, K_N, K_T, true};
+  return {F, Friction ? Vec3(n.cross(F)) : Vec3::Zero(), n, r, K_N, K_T, true};
 }
 
-// Pass 1, over particles: each pair is evaluated once, by its `first` particle, which sums its
-// own side (-F, -arm_i n x F) on the way; so does the Love–Weber virial (each pair once, by its
-// `first`, in adjacency order, in fixed chunks of particles: bitwise independent of the thread
-// count and the order contact_stress() uses). With pairs grouped by `first` (build_pairs emits
-// them so) the sweep reads and writes the pair arrays in order.
+// Pass 1, over particles: each pair is evaluated once, by its `first` particle, and the
+// Love–Weber virial is summed on the way (each pair once, by its `first`, in adjacency order, in
+// fixed chunks of particles: bitwise independent of the thread count, and the order
+// contact_stress() uses). With pairs grouped by `first` (build_pairs emits them so) the sweep
+// reads and writes the pair arrays in order.
 template <bool Friction, bool CellMoves>
-ForceSummary first_side_pass(const Increment& shared_inc, State& state,
-                             std::vector<SecondSideTerm>& second_side_terms) {
+ForceSummary pair_pass(const Increment& shared_inc, State& state, std::vector<Vec3>& moments) {
   const PairArrays arrays = PairArrays::of(state);
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
-  Vec3* particle_force = state.particles.force.data();
-  Vec3* particle_torque = state.particles.torque.data();
-  SecondSideTerm* second_side = second_side_terms.data();
+  Vec3* moment = moments.data();
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
   constexpr std::int64_t chunk = gather_chunk;
   const std::int64_t n_chunks = (n + chunk - 1) / chunk;
@@ -160,30 +156,17 @@ ForceSummary first_side_pass(const Increment& shared_inc, State& state,
     for (std::int64_t c = 0; c < n_chunks; ++c) {
       Mat3 virial = Mat3::Zero();
       const std::int64_t end = std::min(n, (c + 1) * chunk);
-      for (std::int64_t i = c * chunk; i < end; ++i) {
-        Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::int64_t i = c * chunk; i < end; ++i)
         for (std::int32_t e = adjacency_offset[i]; e < adjacency_offset[i + 1]; ++e) {
           if (adjacency[e] & 1) continue;  // `i` is second: evaluated by the pair's first
           const std::int32_t k = adjacency[e] >> 1;
           const PairOutcome o = pair_force<Friction, CellMoves>(inc, k, a);
-          if (!o.touching) {
-            if constexpr (Friction) second_side[k] = {Vec3::Zero(), Vec3::Zero()};
-            continue;
-          }
+          if constexpr (Friction) moment[k] = o.moment;
+          if (!o.touching) continue;
           kn_max = std::max(kn_max, o.normal_stiffness);
           kt_max = std::max(kt_max, o.tangential_stiffness);
-          f -= o.force;
           virial.noalias() += (o.distance * o.force) * o.normal.transpose();
-          if constexpr (Friction) {
-            // Torque about the centre: contact point at +arm n from `first`, -arm n from
-            // `second`; both give -arm n x F.
-            t -= (a.radius[i] - o.half_overlap) * o.moment;
-            second_side[k] = {o.force, (a.radius[a.second[k]] - o.half_overlap) * o.moment};
-          }
         }
-        particle_force[i] = f;
-        if constexpr (Friction) particle_torque[i] = t;
-      }
       partial[static_cast<std::size_t>(c)] = virial;
     }
   }
@@ -192,29 +175,33 @@ ForceSummary first_side_pass(const Increment& shared_inc, State& state,
   return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume()};
 }
 
-// Pass 2, over particles: each adds the pairs where it is `second`, in adjacency order, after its
-// own side. A fixed order per particle, so bitwise the same for any thread count. Terms of pairs
-// not touching are exact zeros (adding them changes nothing).
+// Pass 2, fixed-order gather: each particle sums its own pairs in adjacency order, so bitwise
+// the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
+// zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
 template <bool Friction>
-void second_side_pass(State& state, const std::vector<SecondSideTerm>& second_side_terms) {
+void gather(State& state, const std::vector<Vec3>& moments) {
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
-  const SecondSideTerm* second_side = second_side_terms.data();
   const Vec3* pair_force = state.pair_forces.force.data();
+  const double* overlap = state.pair_forces.overlap.data();
+  const Vec3* moment = moments.data();
+  const double* radius = state.particles.radius.data();
   Vec3* particle_force = state.particles.force.data();
   Vec3* particle_torque = state.particles.torque.data();
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::int64_t i = 0; i < n; ++i) {
-    Vec3 f = particle_force[i], t = Friction ? particle_torque[i] : Vec3::Zero();
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     for (std::int32_t e = adjacency_offset[i]; e < adjacency_offset[i + 1]; ++e) {
-      if (!(adjacency[e] & 1)) continue;
       const std::int32_t k = adjacency[e] >> 1;
+      // F acts on `second`, -F on `first` (f + (-F) is bitwise f - F).
+      const double sign = (adjacency[e] & 1) ? 1.0 : -1.0;
+      f += sign * pair_force[k];
       if constexpr (Friction) {
-        f += second_side[k].force;
-        t -= second_side[k].torque;
-      } else {
-        f += pair_force[k];
+        // Torque about the centre: contact point at +arm n from `first`, -arm n from
+        // `second`; both give -arm n x F.
+        const double arm = radius[i] - 0.5 * overlap[k];
+        t -= arm * moment[k];
       }
     }
     particle_force[i] = f;
@@ -228,13 +215,13 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
                       State& state, ForceWorkspace& workspace) {
   const Increment inc{law, state.cell.H, cell_increment, cell_increment * state.cell.H.inverse() * dt, dt};
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
-  if constexpr (Friction) workspace.second_side.resize(state.pairs.size());
+  if constexpr (Friction) workspace.moment.resize(state.pairs.size());
   // Without friction the cell's motion does not enter (no tangential slip): one kernel.
   const bool cell_moves = Friction && cell_increment != Mat3::Zero();
   const ForceSummary s =
-      cell_moves ? first_side_pass<Friction, true>(inc, state, workspace.second_side)
-                 : first_side_pass<Friction, false>(inc, state, workspace.second_side);
-  second_side_pass<Friction>(state, workspace.second_side);
+      cell_moves ? pair_pass<Friction, true>(inc, state, workspace.moment)
+                 : pair_pass<Friction, false>(inc, state, workspace.moment);
+  gather<Friction>(state, workspace.moment);
   return s;
 }
 

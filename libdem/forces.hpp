@@ -17,18 +17,14 @@ struct ForceSummary {
   Mat3 stress = Mat3::Zero();           // Love–Weber contact stress, Pa, tension positive
 };
 
-// What the second particle of a pair receives: +F and the torque term arm_j n x F (exact zeros
-// when the pair is not touching). The pair sweep writes it, the second-side gather sums it.
-struct SecondSideTerm {
-  Vec3 force;
-  Vec3 torque;
-};
-
 // Scratch memory of the force routine, kept between calls so that a step allocates nothing. It
 // carries nothing from one call to the next: any workspace, fresh or reused, gives the same
 // result.
 struct ForceWorkspace {
-  std::vector<SecondSideTerm> second_side;  // per pair (friction only)
+  // Per pair (friction only): n x F, exact zeros when the pair is not touching. The pair sweep
+  // writes it once; the gather turns it into both particles' torques (-arm n x F), so the
+  // cross product is not done twice and the normal is not read again.
+  std::vector<Vec3> moment;
 };
 
 // Positions and cell in `state` are those at the END of the increment; the motion over the
