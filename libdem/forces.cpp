@@ -61,10 +61,10 @@ struct PairArrays {
   }
 };
 
-// The pair's force and what the first particle's sums need of it.
+// The pair's force and what the sweep needs of it beyond the stored arrays.
 struct PairOutcome {
   Vec3 force;                // F on `second` (-F on `first`)
-  Vec3 moment;               // n x F (with friction; zero if not touching): the torque is -arm n x F on both
+  Vec3 moment;               // n x F (friction only; zero if not touching)
   Vec3 normal;               // n
   double distance;           // |l|
   double normal_stiffness;   // K_N (time step)
