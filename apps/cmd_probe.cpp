@@ -1,5 +1,6 @@
 // granstiff probe CHECKPOINT [--mu MU] --direction loading|unloading --strain SIZE [--tolerance UFR]
-//                 [--strain-steps N] [--max-steps N] [--keep-drift] [--compare frozen|sliding]
+//                 [--strain-steps N] [--max-steps N] [--unload-first SIZE] [--unload-steps N]
+//                 [--keep-drift] [--compare frozen|sliding]
 //                 [--threads N] [--json] [--out FILE.h5]
 // DEM incremental probes from a checkpoint (libdem/probe.hpp, docs/probes.md), reported in the
 // same form as `granstiff solve`.
@@ -10,6 +11,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 
 #include "apps/commands.hpp"
@@ -35,7 +37,8 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 struct ProbeArgs {
   std::string checkpoint, direction = "loading", out, compare;
   double mu = -1, strain = 1e-6, tolerance = 1e-7, prerelax = 0.1;
-  std::int64_t strain_steps = 100, max_steps = 200000;
+  double unload_first = -1;  // < 0: the default (dem::default_unload_factor x strain when unloading, else 0)
+  std::int64_t strain_steps = 100, max_steps = 200000, unload_steps = 1000;
   int threads = 0;
   bool keep_drift = false, json = false;
 };
@@ -103,7 +106,16 @@ void print_summary(const dem::ProbeResult& r, const json& j, const std::string& 
               "at the start\n",
               static_cast<long long>(r.n_particles), static_cast<long long>(r.n_contacts),
               static_cast<long long>(r.n_sliding), r.pressure / 1e3, r.unbalanced_force_ratio);
-  if (s.prerelax_factor > 0)
+  if (s.unload_first > 0) {
+    const auto& u = r.unload;
+    std::printf("  unloaded first: eps33 +%.1e, eps11 = eps22 -%.1e (isochoric) over %lld steps, relaxed to ufr %.1e: "
+                "%lld steps, %.2f s; contacts at the Coulomb cap %lld -> %lld (slid during it %lld); "
+                "stress change %.3g Pa, p %+.3g Pa\n",
+                s.unload_first, 0.5 * s.unload_first, static_cast<long long>(s.unload_steps), u.unbalanced_force_ratio,
+                static_cast<long long>(u.steps), u.seconds, static_cast<long long>(u.changes.at_cap_before),
+                static_cast<long long>(u.changes.at_cap_after), static_cast<long long>(u.changes.slid),
+                u.stress_change.norm(), -u.stress_change.trace() / 3.0);
+  } else if (s.prerelax_factor > 0)
     std::printf("  pre-relaxed to ufr %.1e: %lld steps, %.2f s, stress change %.3g Pa, %lld contacts slid\n",
                 r.prerelaxation.unbalanced_force_ratio, static_cast<long long>(r.prerelaxation.steps),
                 r.prerelaxation.seconds, r.prerelaxation.stress_change.norm(),
@@ -203,6 +215,13 @@ void register_probe(CLI::App& app) {
                   "Relax the checkpoint's state to this factor times the tolerance before probing (default 0.1; "
                   "0: probe the state as stored)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--unload-first", a->unload_first,
+                  "Unloading only: first reverse the triaxial path by this isochoric strain (eps33 += SIZE, eps11 "
+                  "and eps22 -= SIZE/2), relax, and probe from there, so that contacts that slid along the path "
+                  "leave the Coulomb cap (default: 30 x --strain when unloading; 0: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--unload-steps", a->unload_steps, "Steps over which --unload-first is applied (default 1000)")
+      ->check(CLI::PositiveNumber);
   cmd->add_flag("--keep-drift", a->keep_drift, "Do not run the zero-increment probe (A then includes the drift)");
   cmd->add_option("--compare", a->compare,
                   "Also run the static solve (frozen, or sliding --consistent; the probe's direction, prestress "
@@ -228,6 +247,12 @@ void register_probe(CLI::App& app) {
     }
     dem::ProbeSettings s;
     s.direction = dem::parse_probe_direction(a->direction);
+    const bool unloading = s.direction == dem::ProbeDirection::unloading;
+    if (a->unload_first > 0 && !unloading)
+      throw std::invalid_argument((std::ostringstream() << "--unload-first " << a->unload_first).str() +
+                                  ": reverses the path before unloading probes; it needs --direction unloading");
+    s.unload_first = a->unload_first >= 0 ? a->unload_first : unloading ? dem::default_unload_factor * a->strain : 0.0;
+    s.unload_steps = a->unload_steps;
     s.strain = a->strain;
     s.tolerance = a->tolerance;
     s.strain_steps = a->strain_steps;
@@ -237,7 +262,7 @@ void register_probe(CLI::App& app) {
     const auto progress = [&](int m, const dem::ProbeRun& r) {
       if (a->json) return;
       std::fprintf(stderr, "probe %s: %lld steps, ufr %.2e, %.2f s%s\n",
-                   m == -2 ? "pre-relaxation" : m < 0 ? "zero" : dem::probe_column_names[m],
+                   m == -3 ? "unload-first" : m == -2 ? "pre-relaxation" : m < 0 ? "zero" : dem::probe_column_names[m],
                    static_cast<long long>(r.steps), r.unbalanced_force_ratio, r.seconds,
                    r.converged || m < 0 ? "" : " (tolerance not reached)");
     };
@@ -257,8 +282,14 @@ void register_probe(CLI::App& app) {
                     {"tolerance", s.tolerance},
                     {"max_steps", s.max_steps},
                     {"subtract_drift", s.subtract_drift},
-                    {"prerelax_factor", s.prerelax_factor}};
-    if (s.prerelax_factor > 0) {
+                    {"prerelax_factor", s.prerelax_factor},
+                    {"unload_first", s.unload_first},
+                    {"unload_steps", s.unload_steps}};
+    if (s.unload_first > 0) {
+      j["unload_first"] = run_json(r.unload);
+      j["unload_first"]["strain"] = matrix3_json(s.unload_first * dem::unload_unit_strain());
+      j["unload_first"]["stress_change"] = matrix3_json(r.unload.stress_change);
+    } else if (s.prerelax_factor > 0) {
       j["prerelaxation"] = run_json(r.prerelaxation);
       j["prerelaxation"]["stress_change"] = matrix3_json(r.prerelaxation.stress_change);
     }

@@ -62,6 +62,13 @@ void validate(const ProbeSettings& s) {
     throw std::invalid_argument("probe: pre-relaxation factor must be >= 0, got " + std::to_string(s.prerelax_factor));
   if (s.check_interval < 1)
     throw std::invalid_argument("probe: check interval must be >= 1, got " + std::to_string(s.check_interval));
+  if (!(s.unload_first >= 0))
+    throw std::invalid_argument("probe: unload-first strain must be >= 0, got " + std::to_string(s.unload_first));
+  if (s.unload_first > 0 && s.direction != ProbeDirection::unloading)
+    throw std::invalid_argument("probe: unload-first (" + std::to_string(s.unload_first) +
+                                ") reverses the path before unloading probes; it needs direction unloading");
+  if (s.unload_first > 0 && s.unload_steps < 1)
+    throw std::invalid_argument("probe: unload-first steps must be >= 1, got " + std::to_string(s.unload_steps));
 }
 
 // Steps at fixed cell (L = 0, so H is bitwise unchanged) until the unbalanced force ratio is at
@@ -89,17 +96,19 @@ void finish(const State& before, const Mat3& stress0, const Engine& engine, std:
 }
 
 // One probe: `strain_steps` steps of the velocity gradient that takes the cell through
-// `increment` * E in equal per-step increments, then relaxation at fixed cell.
-ProbeRun run_one(Engine& engine, const Mat3& E, double increment, const ProbeSettings& s) {
+// `increment` * E in equal per-step increments, then relaxation at fixed cell to `tolerance`
+// (`max_steps` in all).
+ProbeRun run_one(Engine& engine, const Mat3& E, double increment, std::int64_t strain_steps, double tolerance,
+                 std::int64_t max_steps, std::int64_t check_interval) {
   const auto t0 = Clock::now();
   const State before = engine.state();
   const Mat3 stress0 = engine.stress();
   ProbeRun r;
   std::vector<std::uint64_t> slid;
-  const Mat3 per_step = (increment / static_cast<double>(s.strain_steps)) * E;
-  for (std::int64_t k = 0; k < s.strain_steps; ++k) step(engine, Mat3(per_step / engine.state().time_step), slid);
-  r.steps = r.strain_steps = s.strain_steps;
-  relax(engine, s.tolerance, s.max_steps, s.check_interval, r, slid);
+  const Mat3 per_step = (increment / static_cast<double>(strain_steps)) * E;
+  for (std::int64_t k = 0; k < strain_steps; ++k) step(engine, Mat3(per_step / engine.state().time_step), slid);
+  r.steps = r.strain_steps = strain_steps;
+  relax(engine, tolerance, std::max(max_steps, strain_steps), check_interval, r, slid);
   finish(before, stress0, engine, slid, t0, r);
   return r;
 }
@@ -117,6 +126,8 @@ Mat3 probe_unit_strain(int m) {
   }
   return E;
 }
+
+Mat3 unload_unit_strain() { return Vec3(-0.5, -0.5, 1.0).asDiagonal(); }
 
 Vector6 voigt_of(const Mat3& t) {
   Vector6 v;
@@ -195,7 +206,13 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
   ProbeResult out;
   out.settings = settings;
   Engine base = start;
-  if (settings.prerelax_factor > 0) {
+  if (settings.unload_first > 0) {
+    // The pre-relaxation's tolerance, after straining the path back.
+    const double factor = settings.prerelax_factor > 0 ? settings.prerelax_factor : 1.0;
+    out.unload = run_one(base, unload_unit_strain(), settings.unload_first, settings.unload_steps,
+                         factor * settings.tolerance, settings.unload_steps + settings.max_steps, settings.check_interval);
+    if (progress) progress(-3, out.unload);
+  } else if (settings.prerelax_factor > 0) {
     const auto tr = Clock::now();
     std::vector<std::uint64_t> slid;
     relax(base, settings.prerelax_factor * settings.tolerance, settings.max_steps, settings.check_interval,
@@ -220,7 +237,8 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
     if (!settings.columns[static_cast<std::size_t>(m)]) continue;
     Engine engine = base;
     c.increment = probe_sign(settings.direction, m) * settings.strain;
-    c.run = run_one(engine, probe_unit_strain(m), c.increment, settings);
+    c.run = run_one(engine, probe_unit_strain(m), c.increment, settings.strain_steps, settings.tolerance,
+                    settings.max_steps, settings.check_interval);
     c.stress_change = voigt_of(c.run.stress_change);
     c.done = true;
     out.converged = out.converged && c.run.converged;

@@ -40,6 +40,11 @@ std::string to_string(ProbeDirection d);
 // engineering shear). Unloading reverses every one: -11 -22 +33 -23 -13 -12.
 double probe_sign(ProbeDirection direction, int m);
 
+// The unit strain of the unload-first step (ProbeSettings::unload_first): the triaxial path
+// reversed isochorically, diag(-1/2, -1/2, +1) (axis 3 extended, the lateral axes compressed by
+// half as much, so the volume and, to first order, the mean pressure do not change).
+Mat3 unload_unit_strain();
+
 struct ProbeSettings {
   ProbeDirection direction = ProbeDirection::loading;
   double strain = 1e-6;                // |increment| of each column
@@ -54,7 +59,17 @@ struct ProbeSettings {
   // an unloading probe measures the loading tangent (docs/probes.md).
   double prerelax_factor = 0.1;
   std::array<bool, 6> columns = {true, true, true, true, true, true};  // which columns to probe
+  // Unloading only: before probing, reverse the triaxial path by this strain (0: off): the cell
+  // is strained by unload_first * unload_unit_strain() over `unload_steps` steps (through the
+  // contacts, as a probe), then relaxed as the pre-relaxation (to prerelax_factor * tolerance,
+  // or to tolerance if that factor is 0). The contacts that slid along the path then sit inside
+  // the Coulomb cone by a margin ~ unload_first / strain times what one probe moves them, so the
+  // unloading probes stay elastic (docs/probes.md "Unload first").
+  double unload_first = 0;
+  std::int64_t unload_steps = 1000;
 };
+// The CLI's default unload_first for unloading probes, as a multiple of the probe strain.
+inline constexpr double default_unload_factor = 30;
 
 // Contact states before and after a probe, pairs matched by particle pair. "At the cap" is
 // |f_T| >= (1 - 1e-6) mu f_N: at rest on the cone the engine's sliding flag is set or not by
@@ -100,6 +115,8 @@ struct ProbeColumn {
 struct ProbeResult {
   ProbeSettings settings;
   ProbeRun prerelaxation;              // from the given state to the one probed (steps 0: none)
+  ProbeRun unload;                     // with unload_first > 0: from the given state to the one probed
+                                       // (straining + relaxing; prerelaxation is then not run)
   State start;                         // the state probed (after the pre-relaxation)
   double friction = 0;                 // mu during the probes
   Matrix6 A = Matrix6::Zero();         // A_(ij)(m) = (d sigma - drift) / increment, Pa
@@ -114,7 +131,8 @@ struct ProbeResult {
   bool converged = true;               // every column reached the tolerance
 };
 
-// Called after each run: column 0-5, -1 for the zero probe, -2 for the pre-relaxation.
+// Called after each run: column 0-5, -1 for the zero probe, -2 for the pre-relaxation, -3 for
+// the unload-first run.
 using ProbeProgress = std::function<void(int column, const ProbeRun& run)>;
 
 // Probes from `start` (copied; not changed). Set the friction on `start` beforehand

@@ -72,3 +72,14 @@ add_test(NAME cli_pipeline_tiny
 set_tests_properties(cli_pipeline_tiny PROPERTIES TIMEOUT 300)
 add_test(NAME cli_pipeline_help COMMAND $<TARGET_FILE:granstiff> --help)
 set_tests_properties(cli_pipeline_help PROPERTIES PASS_REGULAR_EXPRESSION "pipeline")
+# granstiff probe --compare sliding on a tiny star point (mu = 0.4, loading): both comparisons with
+# the static solve in the JSON and the text, with finite numbers and per-column contact counts.
+add_test(NAME cli_probe_compare_sliding
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_probe_compare.py $<TARGET_FILE:granstiff>
+                 ${tiny_triaxial_out}/star-1.h5)
+set_tests_properties(cli_probe_compare_sliding PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial TIMEOUT 300)
+# Bad input: --unload-first with loading probes is refused, naming the option and its value.
+add_test(NAME cli_probe_unload_first_needs_unloading
+         COMMAND $<TARGET_FILE:granstiff> probe ${tiny_triaxial_out}/star-1.h5 --direction loading --unload-first 3e-5)
+set_tests_properties(cli_probe_unload_first_needs_unloading PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial
+  PASS_REGULAR_EXPRESSION "granstiff: error: --unload-first 3e-05: .*needs --direction unloading")

@@ -116,6 +116,12 @@ TEST(ProbeConventions, RejectsBadSettings) {
   s = {};
   s.max_steps = 10;
   EXPECT_THROW(dem::run_probes(e, s), std::invalid_argument);
+  s = {};
+  s.unload_first = 3e-5;  // loading probes: unload-first does not apply
+  EXPECT_THROW(dem::run_probes(e, s), std::invalid_argument);
+  s.direction = dem::ProbeDirection::unloading;
+  s.unload_first = -1;
+  EXPECT_THROW(dem::run_probes(e, s), std::invalid_argument);
   EXPECT_THROW(dem::parse_probe_direction("sideways"), std::invalid_argument);
 }
 
@@ -255,8 +261,8 @@ TEST(ProbeVsSolve, ZeroIncrementProbeRemovesTheDrift) {
 
 // 500 spheres compressed frictionless to 976 kPa, then at mu = 0.4 compressed axially for 1000
 // steps at a constant rate with the lateral stresses held: contacts that slid are on the cap.
-dem::Engine sheared_packing(double mu) {
-  const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
+dem::Engine sheared_packing(double mu, int count = 500) {
+  const std::string full = scene_text(count, reference_pressure, mu, 1e-2, 1e-4);
   dem::Engine e = stiff_test::run_scene_text(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
   e.set_friction(mu);
   e.initialise_forces();
@@ -315,6 +321,58 @@ TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
     std::printf(" %lld/%lld", static_cast<long long>(un7.columns[m].run.changes.slid),
                 static_cast<long long>(lo7.columns[m].run.changes.slid));
   std::printf("\n");
+}
+
+// Unload first (ProbeSettings::unload_first): the triaxial path is reversed by 30 probe strains
+// (isochoric: eps33 up, eps11 = eps22 down by half) and relaxed before the unloading probes, so
+// the contacts that slid along the path leave the cap and the probes stay elastic: A is the
+// frozen static solve of that state, and major-symmetric up to the prestress terms (the
+// solve's own defect). Without it (the test above) the defect is ~6e-2.
+TEST(ProbeVsSolve, UnloadFirstProbesMatchTheFrozenSolveAndAreMajorSymmetric) {
+  const double mu = 0.4, h = 1e-6;
+  const dem::Engine e = sheared_packing(mu, 1000);
+  dem::ProbeSettings s;
+  s.strain = h;
+  s.tolerance = 1e-7;
+  s.direction = dem::ProbeDirection::unloading;
+  s.unload_first = dem::default_unload_factor * h;
+  s.max_steps = 50000;
+  const auto t0 = Clock::now();
+  const auto un = dem::run_probes(e, s);
+  const double probe_seconds = since(t0);
+  const auto t1 = Clock::now();
+  const auto frozen = solve(un.start, e, stiff::ContactMode::frozen, stiff::Direction::unloading);
+  const double solve_seconds = since(t1);
+  const auto& u = un.unload.changes;
+  std::printf("  unload first %.0e over %lld steps: %lld steps in all, ufr %.1e; at the cap %lld -> %lld of %lld "
+              "contacts, %lld slid in it; p %.4g -> %.4g kPa
+",
+              s.unload_first, static_cast<long long>(s.unload_steps), static_cast<long long>(un.unload.steps),
+              un.unload.unbalanced_force_ratio, static_cast<long long>(u.at_cap_before),
+              static_cast<long long>(u.at_cap_after), static_cast<long long>(u.contacts_after),
+              static_cast<long long>(u.slid), -e.stress().trace() / 3e3, un.pressure / 1e3);
+  print_runs(un);
+  std::int64_t slid = 0;
+  std::printf("    slid / started / at cap after, per column:");
+  for (const auto& c : un.columns) {
+    slid = std::max(slid, c.run.changes.slid);
+    std::printf(" %lld/%lld/%lld", static_cast<long long>(c.run.changes.slid),
+                static_cast<long long>(c.run.changes.started_sliding), static_cast<long long>(c.run.changes.at_cap_after));
+  }
+  const Difference d = difference(un.A, frozen.A);
+  const double defect = stiff::major_symmetry_defect(un.A), solve_defect = stiff::major_symmetry_defect(frozen.A);
+  std::printf("
+  vs the frozen solve (geometric on): whole %.2e, worst significant component %.2e, worst / max|A| "
+              "%.2e; major-symmetry defect probe %.2e, solve %.2e; probes %.2f s, solve %.2f s
+",
+              rel(un.A, frozen.A), d.significant, d.overall, defect, solve_defect, probe_seconds, solve_seconds);
+  EXPECT_TRUE(un.converged);
+  ASSERT_GT(u.at_cap_before, u.contacts_before / 50);  // the path left contacts on the cap
+  EXPECT_LT(u.at_cap_after, u.at_cap_before / 10);     // the unload took them off it
+  EXPECT_LE(slid, 2);                                  // and the probes left them off
+  EXPECT_LT(d.significant, 3e-3);
+  EXPECT_LT(d.overall, 3e-3);
+  EXPECT_LT(defect, 3 * solve_defect + 5e-4);
 }
 
 // Loading at mu = 0.4 from a state with contacts on the cap: each probe column against the
