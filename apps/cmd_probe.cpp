@@ -1,5 +1,5 @@
 // granstiff probe CHECKPOINT [--mu MU] --direction loading|unloading --strain SIZE [--tolerance UFR]
-//                 [--strain-steps N] [--max-steps N] [--unload-first SIZE] [--unload-steps N]
+//                 [--strain-steps N] [--max-steps N] [--unload-first SIZE] [--reload-fraction F] [--unload-steps N]
 //                 [--keep-drift] [--compare frozen|sliding]
 //                 [--threads N] [--json] [--out FILE.h5]
 // DEM incremental probes from a checkpoint (libdem/probe.hpp, docs/probes.md), reported in the
@@ -37,7 +37,7 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 struct ProbeArgs {
   std::string checkpoint, direction = "loading", out, compare;
   double mu = -1, strain = 1e-6, tolerance = 1e-7, prerelax = 0.1;
-  double unload_first = -1;  // < 0: the default (dem::default_unload_factor x strain when unloading, else 0)
+  double unload_first = -1, reload_fraction = 0.5;  // unload_first < 0: the default (dem::default_unload_factor x strain when unloading, else 0)
   std::int64_t strain_steps = 100, max_steps = 200000, unload_steps = 1000;
   int threads = 0;
   bool keep_drift = false, json = false;
@@ -106,20 +106,24 @@ void print_summary(const dem::ProbeResult& r, const json& j, const std::string& 
               "at the start\n",
               static_cast<long long>(r.n_particles), static_cast<long long>(r.n_contacts),
               static_cast<long long>(r.n_sliding), r.pressure / 1e3, r.unbalanced_force_ratio);
-  if (s.unload_first > 0) {
-    const auto& u = r.unload;
-    std::printf("  unloaded first: eps33 +%.1e, eps11 = eps22 -%.1e (isochoric) over %lld steps, relaxed to ufr %.1e: "
-                "%lld steps, %.2f s; contacts at the Coulomb cap %lld -> %lld (slid during it %lld); "
-                "stress change %.3g Pa, p %+.3g Pa\n",
-                s.unload_first, 0.5 * s.unload_first, static_cast<long long>(s.unload_steps), u.unbalanced_force_ratio,
-                static_cast<long long>(u.steps), u.seconds, static_cast<long long>(u.changes.at_cap_before),
-                static_cast<long long>(u.changes.at_cap_after), static_cast<long long>(u.changes.slid),
-                u.stress_change.norm(), -u.stress_change.trace() / 3.0);
-  } else if (s.prerelax_factor > 0)
+  if (s.prerelax_factor > 0)
     std::printf("  pre-relaxed to ufr %.1e: %lld steps, %.2f s, stress change %.3g Pa, %lld contacts slid\n",
                 r.prerelaxation.unbalanced_force_ratio, static_cast<long long>(r.prerelaxation.steps),
                 r.prerelaxation.seconds, r.prerelaxation.stress_change.norm(),
                 static_cast<long long>(r.prerelaxation.changes.slid));
+  if (s.unload_first > 0) {
+    const auto& u = r.unload;
+    const auto& b = r.reload;
+    std::printf("  unloaded first (isochoric, eps33 + x, eps11 = eps22 - x/2): x = +%.1e then %.1e, %lld steps each, "
+                "relaxed to ufr %.1e: %lld + %lld steps, %.2f s; contacts at the Coulomb cap %lld -> %lld -> %lld, "
+                "slid %lld then %lld; p %+.3g Pa\n",
+                s.unload_first, -s.reload_fraction * s.unload_first, static_cast<long long>(s.unload_steps),
+                r.unbalanced_force_ratio, static_cast<long long>(u.steps), static_cast<long long>(b.steps),
+                u.seconds + b.seconds, static_cast<long long>(u.changes.at_cap_before),
+                static_cast<long long>(u.changes.at_cap_after), static_cast<long long>(b.changes.at_cap_after),
+                static_cast<long long>(u.changes.slid), static_cast<long long>(b.changes.slid),
+                -(u.stress_change + b.stress_change).trace() / 3.0);
+  }
   std::printf("  contacts: slid = flagged sliding at some step; started = slid, not at the cap before; stopped = at "
               "the cap before, inside the cone after\n");
   std::printf("  column  increment  steps  final ufr   time(s)  at cap   slid  started  stopped  opened  closed  "
@@ -152,11 +156,12 @@ void print_summary(const dem::ProbeResult& r, const json& j, const std::string& 
   if (j.contains("static_solve")) {
     const auto& c = j["static_solve"];
     std::printf("  vs static solve of the probed state (%s, %s, geometric on%s): |A_probe - A_solve|/|A_solve| = %.3e; worst component "
-                "(|A| > 5%% of max) %.3e; worst over all / max|A| %.3e; solve %.2f s\n",
+                "(|A| > 5%% of max) %.3e; worst over all / max|A| %.3e; the solve's major symmetry defect %.3e; "
+                "solve %.2f s\n",
                 c["contacts"].get<std::string>().c_str(), c["direction"].get<std::string>().c_str(),
                 c["consistent"].get<bool>() ? ", consistent" : "", c["relative_difference"].get<double>(),
                 c["worst_significant_component"].get<double>(), c["worst_component_over_max"].get<double>(),
-                c["seconds"].get<double>());
+                c["major_symmetry_defect"].get<double>(), c["seconds"].get<double>());
     std::printf("  relative difference per component (Voigt; 0 where |A| < 5%% of max):\n");
     for (const auto& row : c["relative_difference_per_component"]) {
       std::printf("   ");
@@ -217,9 +222,14 @@ void register_probe(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--unload-first", a->unload_first,
                   "Unloading only: first reverse the triaxial path by this isochoric strain (eps33 += SIZE, eps11 "
-                  "and eps22 -= SIZE/2), relax, and probe from there, so that contacts that slid along the path "
-                  "leave the Coulomb cap (default: 30 x --strain when unloading; 0: off)")
+                  "and eps22 -= SIZE/2), relax, reload by --reload-fraction of it, relax, and probe from there, so "
+                  "that the contacts that slid along the path, or in the unload, sit inside the Coulomb cone "
+                  "(default: 20 x --strain when unloading; 0: off)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--reload-fraction", a->reload_fraction,
+                  "With --unload-first: then strain forward again by this fraction of it, into the middle of the "
+                  "unload-reload loop (default 0.5; 0: probe at the end of the unload)")
+      ->check(CLI::Range(0.0, 0.999));
   cmd->add_option("--unload-steps", a->unload_steps, "Steps over which --unload-first is applied (default 1000)")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--keep-drift", a->keep_drift, "Do not run the zero-increment probe (A then includes the drift)");
@@ -253,6 +263,7 @@ void register_probe(CLI::App& app) {
                                   ": reverses the path before unloading probes; it needs --direction unloading");
     s.unload_first = a->unload_first >= 0 ? a->unload_first : unloading ? dem::default_unload_factor * a->strain : 0.0;
     s.unload_steps = a->unload_steps;
+    s.reload_fraction = a->reload_fraction;
     s.strain = a->strain;
     s.tolerance = a->tolerance;
     s.strain_steps = a->strain_steps;
@@ -262,7 +273,7 @@ void register_probe(CLI::App& app) {
     const auto progress = [&](int m, const dem::ProbeRun& r) {
       if (a->json) return;
       std::fprintf(stderr, "probe %s: %lld steps, ufr %.2e, %.2f s%s\n",
-                   m == -3 ? "unload-first" : m == -2 ? "pre-relaxation" : m < 0 ? "zero" : dem::probe_column_names[m],
+                   m == -4 ? "reload" : m == -3 ? "unload" : m == -2 ? "pre-relaxation" : m < 0 ? "zero" : dem::probe_column_names[m],
                    static_cast<long long>(r.steps), r.unbalanced_force_ratio, r.seconds,
                    r.converged || m < 0 ? "" : " (tolerance not reached)");
     };
@@ -284,12 +295,17 @@ void register_probe(CLI::App& app) {
                     {"subtract_drift", s.subtract_drift},
                     {"prerelax_factor", s.prerelax_factor},
                     {"unload_first", s.unload_first},
+                    {"reload_fraction", s.reload_fraction},
                     {"unload_steps", s.unload_steps}};
     if (s.unload_first > 0) {
-      j["unload_first"] = run_json(r.unload);
-      j["unload_first"]["strain"] = matrix3_json(s.unload_first * dem::unload_unit_strain());
-      j["unload_first"]["stress_change"] = matrix3_json(r.unload.stress_change);
-    } else if (s.prerelax_factor > 0) {
+      json unload = run_json(r.unload), reload = run_json(r.reload);
+      unload["strain"] = matrix3_json(s.unload_first * dem::unload_unit_strain());
+      unload["stress_change"] = matrix3_json(r.unload.stress_change);
+      reload["strain"] = matrix3_json(-s.reload_fraction * s.unload_first * dem::unload_unit_strain());
+      reload["stress_change"] = matrix3_json(r.reload.stress_change);
+      j["unload_first"] = {{"unload", unload}, {"reload", reload}};
+    }
+    if (s.prerelax_factor > 0) {
       j["prerelaxation"] = run_json(r.prerelaxation);
       j["prerelaxation"]["stress_change"] = matrix3_json(r.prerelaxation.stress_change);
     }
@@ -343,6 +359,7 @@ void register_probe(CLI::App& app) {
                            {"direction", stiff::to_string(o.direction)},
                            {"consistent", o.consistent},
                            {"A_mandel", stiff::tensor_report_json(sr.A)["A_mandel"]},
+                           {"major_symmetry_defect", stiff::major_symmetry_defect(sr.A)},
                            {"relative_difference", cmp.frobenius},
                            {"worst_significant_component", cmp.worst_significant},
                            {"worst_component_over_max", cmp.worst_overall},

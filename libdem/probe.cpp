@@ -69,6 +69,8 @@ void validate(const ProbeSettings& s) {
                                 ") reverses the path before unloading probes; it needs direction unloading");
   if (s.unload_first > 0 && s.unload_steps < 1)
     throw std::invalid_argument("probe: unload-first steps must be >= 1, got " + std::to_string(s.unload_steps));
+  if (!(s.reload_fraction >= 0 && s.reload_fraction < 1))
+    throw std::invalid_argument("probe: reload fraction must be in [0, 1), got " + std::to_string(s.reload_fraction));
 }
 
 // Steps at fixed cell (L = 0, so H is bitwise unchanged) until the unbalanced force ratio is at
@@ -206,19 +208,28 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
   ProbeResult out;
   out.settings = settings;
   Engine base = start;
-  if (settings.unload_first > 0) {
-    // The pre-relaxation's tolerance, after straining the path back.
-    const double factor = settings.prerelax_factor > 0 ? settings.prerelax_factor : 1.0;
-    out.unload = run_one(base, unload_unit_strain(), settings.unload_first, settings.unload_steps,
-                         factor * settings.tolerance, settings.unload_steps + settings.max_steps, settings.check_interval);
-    if (progress) progress(-3, out.unload);
-  } else if (settings.prerelax_factor > 0) {
+  if (settings.prerelax_factor > 0) {
     const auto tr = Clock::now();
     std::vector<std::uint64_t> slid;
     relax(base, settings.prerelax_factor * settings.tolerance, settings.max_steps, settings.check_interval,
           out.prerelaxation, slid);
     finish(start.state(), start.stress(), base, slid, tr, out.prerelaxation);
     if (progress) progress(-2, out.prerelaxation);
+  }
+  if (settings.unload_first > 0) {
+    // From the pre-relaxed state (the contacts at the cap are those the path left there): back
+    // along the path by unload_first, then forward again by reload_fraction of it, each relaxed
+    // as tightly as the pre-relaxation.
+    const double tolerance = (settings.prerelax_factor > 0 ? settings.prerelax_factor : 1.0) * settings.tolerance;
+    const std::int64_t cap = settings.unload_steps + settings.max_steps;
+    out.unload = run_one(base, unload_unit_strain(), settings.unload_first, settings.unload_steps, tolerance, cap,
+                         settings.check_interval);
+    if (progress) progress(-3, out.unload);
+    if (settings.reload_fraction > 0) {
+      out.reload = run_one(base, unload_unit_strain(), -settings.reload_fraction * settings.unload_first,
+                           settings.unload_steps, tolerance, cap, settings.check_interval);
+      if (progress) progress(-4, out.reload);
+    }
   }
   out.start = base.state();
   out.friction = base.state().friction;

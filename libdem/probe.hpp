@@ -59,17 +59,20 @@ struct ProbeSettings {
   // an unloading probe measures the loading tangent (docs/probes.md).
   double prerelax_factor = 0.1;
   std::array<bool, 6> columns = {true, true, true, true, true, true};  // which columns to probe
-  // Unloading only: before probing, reverse the triaxial path by this strain (0: off): the cell
-  // is strained by unload_first * unload_unit_strain() over `unload_steps` steps (through the
-  // contacts, as a probe), then relaxed as the pre-relaxation (to prerelax_factor * tolerance,
-  // or to tolerance if that factor is 0). The contacts that slid along the path then sit inside
-  // the Coulomb cone by a margin ~ unload_first / strain times what one probe moves them, so the
-  // unloading probes stay elastic (docs/probes.md "Unload first").
+  // Unloading only: before probing, take the state into the middle of a small unload-reload loop
+  // (0: off). From the pre-relaxed state the cell is strained back along the path by
+  // unload_first * unload_unit_strain() over `unload_steps` steps (through the contacts, as a
+  // probe), relaxed, strained forward again by reload_fraction of that, and relaxed (both to
+  // prerelax_factor * tolerance, or to tolerance if that factor is 0). The unload takes the
+  // contacts that slid along the path off the Coulomb cap, but it makes others slide in the
+  // unloading sense, and unloading probes would load those again; half-way back, both sets sit
+  // inside the cone by ~ unload_first / 2 (docs/probes.md "Unload first").
   double unload_first = 0;
+  double reload_fraction = 0.5;
   std::int64_t unload_steps = 1000;
 };
 // The CLI's default unload_first for unloading probes, as a multiple of the probe strain.
-inline constexpr double default_unload_factor = 30;
+inline constexpr double default_unload_factor = 20;
 
 // Contact states before and after a probe, pairs matched by particle pair. "At the cap" is
 // |f_T| >= (1 - 1e-6) mu f_N: at rest on the cone the engine's sliding flag is set or not by
@@ -115,8 +118,8 @@ struct ProbeColumn {
 struct ProbeResult {
   ProbeSettings settings;
   ProbeRun prerelaxation;              // from the given state to the one probed (steps 0: none)
-  ProbeRun unload;                     // with unload_first > 0: from the given state to the one probed
-                                       // (straining + relaxing; prerelaxation is then not run)
+  ProbeRun unload, reload;             // with unload_first > 0: from the pre-relaxed state back, and
+                                       // forward again to the state probed (straining + relaxing each)
   State start;                         // the state probed (after the pre-relaxation)
   double friction = 0;                 // mu during the probes
   Matrix6 A = Matrix6::Zero();         // A_(ij)(m) = (d sigma - drift) / increment, Pa
@@ -131,8 +134,8 @@ struct ProbeResult {
   bool converged = true;               // every column reached the tolerance
 };
 
-// Called after each run: column 0-5, -1 for the zero probe, -2 for the pre-relaxation, -3 for
-// the unload-first run.
+// Called after each run: column 0-5, -1 for the zero probe, -2 for the pre-relaxation, -3 and -4
+// for the unload and the reload of unload-first.
 using ProbeProgress = std::function<void(int column, const ProbeRun& run)>;
 
 // Probes from `start` (copied; not changed). Set the friction on `start` beforehand

@@ -323,56 +323,75 @@ TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
   std::printf("\n");
 }
 
-// Unload first (ProbeSettings::unload_first): the triaxial path is reversed by 30 probe strains
-// (isochoric: eps33 up, eps11 = eps22 down by half) and relaxed before the unloading probes, so
-// the contacts that slid along the path leave the cap and the probes stay elastic: A is the
-// frozen static solve of that state, and major-symmetric up to the prestress terms (the
-// solve's own defect). Without it (the test above) the defect is ~6e-2.
+// Unload first (ProbeSettings::unload_first): a star point of a triaxial test (1,000 spheres,
+// 976 kPa, mu = 0.4, gamma / Phi0 = 0.2, as the quick scene's star 3) probed unloading as stored
+// and from the middle of a small unload-reload loop (back 20 probe strains, forward 10). As
+// stored, contacts just inside the cone reach it under the probes and A is ~5% from major
+// symmetry; from the loop almost nothing slides, A is the frozen static solve of that state
+// and major-symmetric up to the prestress terms (the solve's own defect).
+dem::Engine star_point(double gamma_over_phi0) {
+  const std::string text = scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4) +
+                           "[[stage]]\nkind = \"triaxial\"\nfriction = 0.4\nstrain_per_step = 1e-6\nphi0 = 3.81e-3\n"
+                           "star_points = [" + std::to_string(gamma_over_phi0) + "]\n"
+                           "star_unbalanced_force_ratio = 1e-5\nstar_stress_tolerance = 1e-3\n";
+  return stiff_test::run_scene_text(text);
+}
+
 TEST(ProbeVsSolve, UnloadFirstProbesMatchTheFrozenSolveAndAreMajorSymmetric) {
-  const double mu = 0.4, h = 1e-6;
-  const dem::Engine e = sheared_packing(mu, 1000);
+  const double h = 1e-7;
+  const dem::Engine e = star_point(0.2);
   dem::ProbeSettings s;
   s.strain = h;
-  s.tolerance = 1e-7;
+  s.tolerance = 1e-8;
   s.direction = dem::ProbeDirection::unloading;
-  s.unload_first = dem::default_unload_factor * h;
   s.max_steps = 50000;
+  const auto as_stored = dem::run_probes(e, s);
+  s.unload_first = dem::default_unload_factor * h;
   const auto t0 = Clock::now();
   const auto un = dem::run_probes(e, s);
   const double probe_seconds = since(t0);
   const auto t1 = Clock::now();
   const auto frozen = solve(un.start, e, stiff::ContactMode::frozen, stiff::Direction::unloading);
   const double solve_seconds = since(t1);
+  const auto frozen_stored = solve(as_stored.start, e, stiff::ContactMode::frozen, stiff::Direction::unloading);
+
   const auto& u = un.unload.changes;
-  std::printf("  unload first %.0e over %lld steps: %lld steps in all, ufr %.1e; at the cap %lld -> %lld of %lld "
-              "contacts, %lld slid in it; p %.4g -> %.4g kPa
-",
-              s.unload_first, static_cast<long long>(s.unload_steps), static_cast<long long>(un.unload.steps),
-              un.unload.unbalanced_force_ratio, static_cast<long long>(u.at_cap_before),
-              static_cast<long long>(u.at_cap_after), static_cast<long long>(u.contacts_after),
-              static_cast<long long>(u.slid), -e.stress().trace() / 3e3, un.pressure / 1e3);
-  print_runs(un);
-  std::int64_t slid = 0;
-  std::printf("    slid / started / at cap after, per column:");
-  for (const auto& c : un.columns) {
-    slid = std::max(slid, c.run.changes.slid);
-    std::printf(" %lld/%lld/%lld", static_cast<long long>(c.run.changes.slid),
-                static_cast<long long>(c.run.changes.started_sliding), static_cast<long long>(c.run.changes.at_cap_after));
+  const auto& b = un.reload.changes;
+  std::printf("  star point: p %.4g kPa, sigma33/sigma11 %.3f; unload %.0e then reload %.0e: at the cap %lld -> %lld "
+              "-> %lld of %lld contacts, %lld then %lld slid; p after %.4g kPa\n",
+              -e.stress().trace() / 3e3, e.stress()(2, 2) / e.stress()(0, 0), s.unload_first,
+              s.reload_fraction * s.unload_first, static_cast<long long>(u.at_cap_before),
+              static_cast<long long>(u.at_cap_after), static_cast<long long>(b.at_cap_after),
+              static_cast<long long>(b.contacts_after), static_cast<long long>(u.slid), static_cast<long long>(b.slid),
+              un.pressure / 1e3);
+  std::int64_t slid = 0, slid_stored = 0;
+  std::printf("    slid per column, from the loop / as stored:");
+  for (int m = 0; m < 6; ++m) {
+    slid = std::max(slid, un.columns[m].run.changes.slid);
+    slid_stored = std::max(slid_stored, as_stored.columns[m].run.changes.slid);
+    std::printf(" %lld/%lld", static_cast<long long>(un.columns[m].run.changes.slid),
+                static_cast<long long>(as_stored.columns[m].run.changes.slid));
   }
-  const Difference d = difference(un.A, frozen.A);
+  std::printf("\n");
+  print_runs(un);
+  const Difference d = difference(un.A, frozen.A), d_stored = difference(as_stored.A, frozen_stored.A);
   const double defect = stiff::major_symmetry_defect(un.A), solve_defect = stiff::major_symmetry_defect(frozen.A);
-  std::printf("
-  vs the frozen solve (geometric on): whole %.2e, worst significant component %.2e, worst / max|A| "
-              "%.2e; major-symmetry defect probe %.2e, solve %.2e; probes %.2f s, solve %.2f s
-",
-              rel(un.A, frozen.A), d.significant, d.overall, defect, solve_defect, probe_seconds, solve_seconds);
+  std::printf("  vs the frozen solve (geometric on): from the loop whole %.2e, worst significant component %.2e, "
+              "worst / max|A| %.2e; as stored worst %.2e\n  major-symmetry defect: probes from the loop %.2e, as "
+              "stored %.2e; solve %.2e; probes %.2f s, solve %.2f s\n",
+              rel(un.A, frozen.A), d.significant, d.overall, d_stored.significant, defect,
+              stiff::major_symmetry_defect(as_stored.A), solve_defect, probe_seconds, solve_seconds);
   EXPECT_TRUE(un.converged);
-  ASSERT_GT(u.at_cap_before, u.contacts_before / 50);  // the path left contacts on the cap
-  EXPECT_LT(u.at_cap_after, u.at_cap_before / 10);     // the unload took them off it
-  EXPECT_LE(slid, 2);                                  // and the probes left them off
-  EXPECT_LT(d.significant, 3e-3);
-  EXPECT_LT(d.overall, 3e-3);
-  EXPECT_LT(defect, 3 * solve_defect + 5e-4);
+  ASSERT_GT(u.at_cap_before, 10);             // the path left contacts on the cap
+  EXPECT_LE(b.at_cap_after, 2);               // the loop took them off it
+  EXPECT_LE(slid, 5);                         // and the probes left them off
+  EXPECT_GT(slid_stored, 10 * std::max<std::int64_t>(slid, 1));
+  // Measured: worst significant component 5.8e-3 (as stored 6.4e-2), whole tensor 8.2e-4; defect 1.05e-3
+  // against the solve's 6.3e-4 (as stored 4.9e-2).
+  EXPECT_LT(d.significant, 1e-2);
+  EXPECT_LT(d.overall, 2e-3);
+  EXPECT_LT(defect, 3 * solve_defect);
+  EXPECT_GT(stiff::major_symmetry_defect(as_stored.A), 10 * solve_defect);
 }
 
 // Loading at mu = 0.4 from a state with contacts on the cap: each probe column against the
