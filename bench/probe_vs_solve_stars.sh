@@ -5,7 +5,10 @@
 # component (|A_ij| > 5% of max|A|), the whole-tensor difference and the times of both methods.
 #   bench/probe_vs_solve_stars.sh RUN_DIR OUT.md [probe options, default --strain 1e-6 --tolerance 1e-7]
 # GRANSTIFF_BIN: the folder with granstiff (default build/bin); NICE: the nice level (default 5).
+# OMP_WAIT_POLICY defaults to passive: on a loaded machine spinning OpenMP barriers make 2 threads
+# several times slower than 1 (bench/README.md, "Reading the 2-thread rows on a busy machine").
 set -euo pipefail
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 if [ $# -lt 2 ]; then
   echo "usage: bench/probe_vs_solve_stars.sh RUN_DIR OUT.md [probe options]" >&2
   exit 2

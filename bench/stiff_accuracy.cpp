@@ -3,17 +3,23 @@
 // defect, with A_ref the direct solve. Usage:
 //   bench_stiff_accuracy CHECKPOINT [--geometric on|off] [--repeats R] [--tolerances 1e-2,1e-4,...]
 //                        [--preconditioners block-jacobi,jacobi,ichol] [--csv FILE]
+//                        [--replicate NX,NY,NZ [--predicted-direct SECONDS]]
 // Series: the affine (Voigt) estimate (time: rattlers + assembly, all it needs); the direct solve
 // (CHOLMOD with --geometric off, UMFPACK with it on); the iterative solve (CG off, BiCGSTAB on) at
 // each tolerance with each preconditioner. Times are static_solve's own totals (reading the
 // checkpoint excluded), median of R runs. DEM probes append rows of the same type
-// (libstiff/accuracy.hpp).
+// (libstiff/accuracy.hpp). --replicate solves the iterative series on NX x NY x NZ periodic copies
+// of the cell (bench/replicate_state.hpp: the same A) against the cell's direct solve, and
+// --predicted-direct adds the replica's direct solve as a predicted row (bench_stiff_scaling's fit).
 #include <algorithm>
+#include <array>
 #include <cstdio>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "bench/replicate_state.hpp"
+#include "libdem/checkpoint.hpp"
 #include "libstiff/accuracy.hpp"
 #include "libstiff/network.hpp"
 #include "libstiff/static_solve.hpp"
@@ -61,12 +67,23 @@ int main(int argc, char** argv) {
   int repeats = 3;
   std::vector<double> tolerances = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
   std::vector<std::string> preconditioners;
+  std::array<int, 3> copies = {1, 1, 1};
+  double predicted_direct = 0;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto next = [&]() { return k + 1 < argc ? std::string(argv[++k]) : std::string(); };
     if (a == "--csv") csv = next();
     else if (a == "--geometric") geometric = next();
     else if (a == "--repeats") repeats = std::max(1, std::stoi(next()));
+    else if (a == "--predicted-direct") predicted_direct = std::stod(next());
+    else if (a == "--replicate") {
+      const auto n = split(next());
+      if (n.size() != 3) {
+        std::fprintf(stderr, "bench_stiff_accuracy: --replicate wants NX,NY,NZ\n");
+        return 1;
+      }
+      for (int d = 0; d < 3; ++d) copies[d] = std::stoi(n[d]);
+    }
     else if (a == "--tolerances") {
       tolerances.clear();
       for (const auto& t : split(next())) tolerances.push_back(std::stod(t));
@@ -85,22 +102,38 @@ int main(int argc, char** argv) {
   if (preconditioners.empty())
     preconditioners = geom ? std::vector<std::string>{"block-jacobi", "jacobi"}
                            : std::vector<std::string>{"block-jacobi", "jacobi", "ichol"};
-  const stiff::ContactNetwork net = stiff::read_network(checkpoint);
+  const stiff::ContactNetwork cell = stiff::read_network(checkpoint);
+  const bool replicated = copies[0] * copies[1] * copies[2] > 1;
+  stiff::ContactNetwork replica;
+  if (replicated) {
+    const dem::Checkpoint cp = dem::read_checkpoint(checkpoint);
+    replica = stiff::network_from_state(bench::replicate_state(cp.state, copies),
+                                        dem::HertzMindlin::of(cp.meta.material, cp.state.friction));
+  }
+  const stiff::ContactNetwork& net = replicated ? replica : cell;
 
   stiff::SolveOptions o;
   o.geometric = geom;
   double direct_seconds = 0, affine_seconds = 0;
-  const stiff::StaticSolveResult ref = timed(net, o, repeats, direct_seconds, &affine_seconds);
-  std::printf("## accuracy against time: %s\n\n%zu particles, %zu contacts, %zu unknowns; frozen, --geometric %s; "
+  const stiff::StaticSolveResult ref = timed(cell, o, repeats, direct_seconds, &affine_seconds);
+  std::printf("## accuracy against time: %s%s\n\n%zu particles, %zu contacts, %zu unknowns; frozen, --geometric %s; "
               "reference: %s (%s), residual %.1e; times: median of %d runs of static_solve (read excluded)\n\n",
-              checkpoint.c_str(), ref.n_particles, ref.n_contacts, ref.n_unknowns, geometric.c_str(),
+              checkpoint.c_str(), replicated ? (" replicated " + std::to_string(copies[0]) + "x" + std::to_string(copies[1]) + "x" + std::to_string(copies[2])).c_str() : "",
+              ref.n_particles, ref.n_contacts, ref.n_unknowns, geometric.c_str(),
               ref.solver.backend.c_str(), ref.solver.method.c_str(), ref.residual, repeats);
+  if (replicated)
+    std::printf("The direct solve (reference) is the cell's (%zu particles); the iterative rows solve the replica, "
+                "%zu particles, %zu contacts (its A is the cell's).\n\n", ref.n_particles, net.n_particles(),
+                net.n_contacts());
   std::vector<stiff::AccuracyRow> rows;
   rows.push_back(stiff::accuracy_row("affine (Voigt)", "no solve", affine_seconds, ref.A_affine, ref.A,
                                      "rattlers + assembly"));
   rows.push_back(stiff::accuracy_row("direct", ref.solver.backend, direct_seconds, ref.A, ref.A,
-                                     "reference; factorisation " + std::to_string(ref.timings.factorise).substr(0, 5) +
-                                         " s"));
+                                     std::string(replicated ? "the cell's; " : "") + "reference; factorisation " +
+                                         std::to_string(ref.timings.factorise).substr(0, 5) + " s"));
+  if (replicated && predicted_direct > 0)
+    rows.push_back(stiff::accuracy_row("direct (replica, PREDICTED)", ref.solver.backend, predicted_direct, ref.A, ref.A,
+                                       "predicted by bench_stiff_scaling's fit, not run"));
   std::fflush(stdout);
   for (const auto& p : preconditioners) {
     for (double tol : tolerances) {
