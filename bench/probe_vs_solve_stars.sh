@@ -43,14 +43,14 @@ for star in stars:
     steps = max(c["steps"] for c in j["columns"])
     rows.append(f"| {name} | {j['n_particles']} | {j['n_contacts']} | {j['pressure'] / 1e3:.1f} | "
                 f"{s['worst_significant_component']:.2e} | {s['relative_difference']:.2e} | "
-                f"{j['major_symmetry_defect']:.1e} | {steps} | {pre:.1f} | {probe:.1f} | {s['seconds']:.1f} | "
-                f"{probe / s['seconds']:.2f} | {'yes' if j['converged'] else 'NO'} |")
+                f"{j['major_symmetry_defect']:.1e} | {s['major_symmetry_defect']:.1e} | {steps} | {pre:.1f} | {probe:.1f} | {s['seconds']:.1f} | "
+                f"{(pre + probe) / s['seconds']:.2f} | {'yes' if j['converged'] else 'NO'} |")
 with open(out, "w") as f:
     f.write(f"`bench/probe_vs_solve_stars.sh {run} ...`: `granstiff probe STAR --mu 1 --compare frozen {opts}` "
             f"(static solve: frozen, prestress terms on, of the pre-relaxed state the probes start from)\n\n")
-    f.write("| star | N | contacts | p kPa | worst significant component | ‖A_p − A_s‖/‖A_s‖ | probe defect | "
-            "steps (longest column) | pre-relaxation s | probes s | solve s | probes / solve | converged |\n")
-    f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
+    f.write("| star | N | contacts | p kPa | worst significant component | ‖A_p − A_s‖/‖A_s‖ | probe defect | solve defect | "
+            "steps (longest column) | pre-relaxation s | probes s | solve s | (pre-relaxation + probes) / solve | converged |\n")
+    f.write("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n")
     f.write("\n".join(rows) + "\n\n")
     f.write(f"Worst significant component over all star points: {worst:.2e} "
             f"({'within' if worst < 0.01 else 'NOT within'} 1%).\n")
