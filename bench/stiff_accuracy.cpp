@@ -149,10 +149,14 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "%s, tol %g: %s\n", p.c_str(), tol, e.what());
         continue;
       }
-      char note[160];
-      std::snprintf(note, sizeof note, "%d iterations (max over columns), residual %.1e%s%s", r.solver.iterations,
-                    r.solver.relative_residual, r.solver.converged ? "" : ", NOT CONVERGED",
-                    r.defined ? "" : ", defined = false");
+      char note[320];
+      const auto& t = r.timings;
+      std::snprintf(note, sizeof note,
+                    "%d iterations (max over columns), residual %.1e%s%s; s: rattlers %.2f, assembly %.2f, floppy %.2f, "
+                    "setup %.2f, solve %.2f, checks %.2f",
+                    r.solver.iterations, r.solver.relative_residual, r.solver.converged ? "" : ", NOT CONVERGED",
+                    r.defined ? "" : ", defined = false", t.rattlers, t.assembly, t.floppy, t.analyse + t.factorise,
+                    t.solve, t.checks);
       rows.push_back(stiff::accuracy_row(r.solver.backend, p + ", tol " + sci(tol), seconds, r.A, ref.A, note));
       std::fprintf(stderr, "  %s %s tol %g: %.2f s, error %.2e\n", r.solver.backend.c_str(), p.c_str(), tol, seconds,
                    rows.back().error);
