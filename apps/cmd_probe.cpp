@@ -339,6 +339,12 @@ void register_probe(CLI::App& app) {
                            ": unbalanced force ratio " + std::to_string(col.run.unbalanced_force_ratio) +
                            " above the tolerance after the cap of " + std::to_string(s.max_steps) +
                            " steps (raise --max-steps or --tolerance)");
+    for (const auto* run : {&r.unload, &r.reload})
+      if (s.unload_first > 0 && run->steps > 0 && !run->converged)
+        warnings.push_back(std::string("unload-first: the ") + (run == &r.unload ? "unload" : "reload") +
+                           " did not relax to its tolerance within " + std::to_string(run->steps) +
+                           " steps (unbalanced force ratio " + std::to_string(run->unbalanced_force_ratio) +
+                           "; raise --max-steps)");
     stiff::Matrix6 A_solve;
     if (!a->compare.empty()) {
       const auto ts = Clock::now();

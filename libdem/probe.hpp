@@ -117,10 +117,10 @@ struct ProbeColumn {
 
 struct ProbeResult {
   ProbeSettings settings;
-  ProbeRun prerelaxation;              // from the given state to the one probed (steps 0: none)
+  ProbeRun prerelaxation;              // from the given state (steps 0: none)
   ProbeRun unload, reload;             // with unload_first > 0: from the pre-relaxed state back, and
                                        // forward again to the state probed (straining + relaxing each)
-  State start;                         // the state probed (after the pre-relaxation)
+  State start;                         // the state probed (after the pre-relaxation and unload-first)
   double friction = 0;                 // mu during the probes
   Matrix6 A = Matrix6::Zero();         // A_(ij)(m) = (d sigma - drift) / increment, Pa
   Matrix6 A_raw = Matrix6::Zero();     // d sigma / increment, drift not subtracted
