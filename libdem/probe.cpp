@@ -62,6 +62,15 @@ void validate(const ProbeSettings& s) {
     throw std::invalid_argument("probe: pre-relaxation factor must be >= 0, got " + std::to_string(s.prerelax_factor));
   if (s.check_interval < 1)
     throw std::invalid_argument("probe: check interval must be >= 1, got " + std::to_string(s.check_interval));
+  if (!(s.unload_first >= 0))
+    throw std::invalid_argument("probe: unload-first strain must be >= 0, got " + std::to_string(s.unload_first));
+  if (s.unload_first > 0 && s.direction != ProbeDirection::unloading)
+    throw std::invalid_argument("probe: unload-first (" + std::to_string(s.unload_first) +
+                                ") reverses the path before unloading probes; it needs direction unloading");
+  if (s.unload_first > 0 && s.unload_steps < 1)
+    throw std::invalid_argument("probe: unload-first steps must be >= 1, got " + std::to_string(s.unload_steps));
+  if (!(s.reload_fraction >= 0 && s.reload_fraction < 1))
+    throw std::invalid_argument("probe: reload fraction must be in [0, 1), got " + std::to_string(s.reload_fraction));
 }
 
 // Steps at fixed cell (L = 0, so H is bitwise unchanged) until the unbalanced force ratio is at
@@ -89,17 +98,19 @@ void finish(const State& before, const Mat3& stress0, const Engine& engine, std:
 }
 
 // One probe: `strain_steps` steps of the velocity gradient that takes the cell through
-// `increment` * E in equal per-step increments, then relaxation at fixed cell.
-ProbeRun run_one(Engine& engine, const Mat3& E, double increment, const ProbeSettings& s) {
+// `increment` * E in equal per-step increments, then relaxation at fixed cell to `tolerance`
+// (`max_steps` in all).
+ProbeRun run_one(Engine& engine, const Mat3& E, double increment, std::int64_t strain_steps, double tolerance,
+                 std::int64_t max_steps, std::int64_t check_interval) {
   const auto t0 = Clock::now();
   const State before = engine.state();
   const Mat3 stress0 = engine.stress();
   ProbeRun r;
   std::vector<std::uint64_t> slid;
-  const Mat3 per_step = (increment / static_cast<double>(s.strain_steps)) * E;
-  for (std::int64_t k = 0; k < s.strain_steps; ++k) step(engine, Mat3(per_step / engine.state().time_step), slid);
-  r.steps = r.strain_steps = s.strain_steps;
-  relax(engine, s.tolerance, s.max_steps, s.check_interval, r, slid);
+  const Mat3 per_step = (increment / static_cast<double>(strain_steps)) * E;
+  for (std::int64_t k = 0; k < strain_steps; ++k) step(engine, Mat3(per_step / engine.state().time_step), slid);
+  r.steps = r.strain_steps = strain_steps;
+  relax(engine, tolerance, std::max(max_steps, strain_steps), check_interval, r, slid);
   finish(before, stress0, engine, slid, t0, r);
   return r;
 }
@@ -117,6 +128,8 @@ Mat3 probe_unit_strain(int m) {
   }
   return E;
 }
+
+Mat3 unload_unit_strain() { return Vec3(-0.5, -0.5, 1.0).asDiagonal(); }
 
 Vector6 voigt_of(const Mat3& t) {
   Vector6 v;
@@ -203,6 +216,21 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
     finish(start.state(), start.stress(), base, slid, tr, out.prerelaxation);
     if (progress) progress(-2, out.prerelaxation);
   }
+  if (settings.unload_first > 0) {
+    // From the pre-relaxed state (the contacts at the cap are those the path left there): back
+    // along the path by unload_first, then forward again by reload_fraction of it, each relaxed
+    // as tightly as the pre-relaxation.
+    const double tolerance = (settings.prerelax_factor > 0 ? settings.prerelax_factor : 1.0) * settings.tolerance;
+    const std::int64_t cap = settings.unload_steps + settings.max_steps;
+    out.unload = run_one(base, unload_unit_strain(), settings.unload_first, settings.unload_steps, tolerance, cap,
+                         settings.check_interval);
+    if (progress) progress(-3, out.unload);
+    if (settings.reload_fraction > 0) {
+      out.reload = run_one(base, unload_unit_strain(), -settings.reload_fraction * settings.unload_first,
+                           settings.unload_steps, tolerance, cap, settings.check_interval);
+      if (progress) progress(-4, out.reload);
+    }
+  }
   out.start = base.state();
   out.friction = base.state().friction;
   out.stress = base.stress();
@@ -220,7 +248,8 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
     if (!settings.columns[static_cast<std::size_t>(m)]) continue;
     Engine engine = base;
     c.increment = probe_sign(settings.direction, m) * settings.strain;
-    c.run = run_one(engine, probe_unit_strain(m), c.increment, settings);
+    c.run = run_one(engine, probe_unit_strain(m), c.increment, settings.strain_steps, settings.tolerance,
+                    settings.max_steps, settings.check_interval);
     c.stress_change = voigt_of(c.run.stress_change);
     c.done = true;
     out.converged = out.converged && c.run.converged;
