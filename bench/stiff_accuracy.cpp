@@ -3,7 +3,7 @@
 // defect, with A_ref the direct solve. Usage:
 //   bench_stiff_accuracy CHECKPOINT [--geometric on|off] [--repeats R] [--tolerances 1e-2,1e-4,...]
 //                        [--preconditioners block-jacobi,jacobi,ichol] [--csv FILE]
-//                        [--replicate NX,NY,NZ [--predicted-direct SECONDS]]
+//                        [--replicate NX,NY,NZ [--predicted-direct SECONDS]] [--sliding CAP_TOLERANCE]
 // Series: the affine (Voigt) estimate (time: rattlers + assembly, all it needs); the direct solve
 // (CHOLMOD with --geometric off, UMFPACK with it on); the iterative solve (CG off, BiCGSTAB on) at
 // each tolerance with each preconditioner. Times are static_solve's own totals (reading the
@@ -11,6 +11,9 @@
 // (libstiff/accuracy.hpp). --replicate solves the iterative series on NX x NY x NZ periodic copies
 // of the cell (bench/replicate_state.hpp: the same A) against the cell's direct solve, and
 // --predicted-direct adds the replica's direct solve as a predicted row (bench_stiff_scaling's fit).
+// --sliding T: sliding loading instead of frozen, every contact within T of mu f_N at the cap kept
+// sliding in every column (not iterated: one fixed K, so that direct and iterative solves answer
+// the same question); use with --geometric on (the pipeline's prestress setting).
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -68,7 +71,7 @@ int main(int argc, char** argv) {
   std::vector<double> tolerances = {1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10};
   std::vector<std::string> preconditioners;
   std::array<int, 3> copies = {1, 1, 1};
-  double predicted_direct = 0;
+  double predicted_direct = 0, sliding_tolerance = -1;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto next = [&]() { return k + 1 < argc ? std::string(argv[++k]) : std::string(); };
@@ -76,6 +79,7 @@ int main(int argc, char** argv) {
     else if (a == "--geometric") geometric = next();
     else if (a == "--repeats") repeats = std::max(1, std::stoi(next()));
     else if (a == "--predicted-direct") predicted_direct = std::stod(next());
+    else if (a == "--sliding") sliding_tolerance = std::stod(next());
     else if (a == "--replicate") {
       const auto n = split(next());
       if (n.size() != 3) {
@@ -90,7 +94,7 @@ int main(int argc, char** argv) {
     } else if (a == "--preconditioners") preconditioners = split(next());
     else if (a == "-h" || a == "--help" || a.rfind("--", 0) == 0) {
       std::printf("usage: %s CHECKPOINT [--geometric on|off] [--repeats R] [--tolerances T1,T2,...] "
-                  "[--preconditioners block-jacobi,jacobi,ichol,ilut] [--csv FILE]\n", argv[0]);
+                  "[--preconditioners block-jacobi,jacobi,ichol,ilut] [--csv FILE] [--sliding CAP_TOLERANCE]\n", argv[0]);
       return a == "-h" || a == "--help" ? 0 : 1;
     } else checkpoint = a;
   }
@@ -102,7 +106,9 @@ int main(int argc, char** argv) {
   if (preconditioners.empty())
     preconditioners = geom ? std::vector<std::string>{"block-jacobi", "jacobi"}
                            : std::vector<std::string>{"block-jacobi", "jacobi", "ichol"};
-  const stiff::ContactNetwork cell = stiff::read_network(checkpoint);
+  stiff::ContactNetwork cell = stiff::read_network(checkpoint);
+  std::size_t n_sliding = 0;
+  if (sliding_tolerance >= 0) n_sliding = stiff::mark_sliding_at_cap(cell, sliding_tolerance).marked;
   const bool replicated = copies[0] * copies[1] * copies[2] > 1;
   stiff::ContactNetwork replica;
   if (replicated) {
@@ -114,12 +120,23 @@ int main(int argc, char** argv) {
 
   stiff::SolveOptions o;
   o.geometric = geom;
+  if (sliding_tolerance >= 0) {
+    if (replicated) {
+      std::fprintf(stderr, "bench_stiff_accuracy: --sliding with --replicate is not supported\n");
+      return 1;
+    }
+    o.contacts = stiff::ContactMode::sliding;
+    o.direction = stiff::Direction::loading;
+  }
   double direct_seconds = 0, affine_seconds = 0;
   const stiff::StaticSolveResult ref = timed(cell, o, repeats, direct_seconds, &affine_seconds);
-  std::printf("## accuracy against time: %s%s\n\n%zu particles, %zu contacts, %zu unknowns; frozen, --geometric %s; "
+  const std::string mode = sliding_tolerance >= 0 ? "sliding loading (" + std::to_string(n_sliding) +
+                                                        " contacts at the cap kept sliding, not iterated)"
+                                                  : std::string("frozen");
+  std::printf("## accuracy against time: %s%s\n\n%zu particles, %zu contacts, %zu unknowns; %s, --geometric %s; "
               "reference: %s (%s), residual %.1e; times: median of %d runs of static_solve (read excluded)\n\n",
               checkpoint.c_str(), replicated ? (" replicated " + std::to_string(copies[0]) + "x" + std::to_string(copies[1]) + "x" + std::to_string(copies[2])).c_str() : "",
-              ref.n_particles, ref.n_contacts, ref.n_unknowns, geometric.c_str(),
+              ref.n_particles, ref.n_contacts, ref.n_unknowns, mode.c_str(), geometric.c_str(),
               ref.solver.backend.c_str(), ref.solver.method.c_str(), ref.residual, repeats);
   if (replicated)
     std::printf("The direct solve (reference) is the cell's (%zu particles); the iterative rows solve the replica, "
