@@ -251,34 +251,22 @@ int break_even_iterations(const SolverReport& base, int columns) {
   return std::clamp(static_cast<int>(factorisation / per_iteration), resolve_min_iterations, resolve_max_iterations);
 }
 
-// Columns `cols` of sys by GMRES on the factors of a nearby system, from the guesses x0 (scaled
-// units, dof x 6). Not converged: sys is left as it was, for a direct solve.
-ColumnsSolved resolve_columns(System& sys, const DofMap& dofs, const std::vector<int>& cols, const Eigen::MatrixXd& x0,
-                              const Factor& base, int max_iterations, Timings& t) {
+// Column m of sys by GMRES on the factors of a nearby system, from the guess x0 (scaled units).
+// Not converged: sys is left as it was, for a direct solve.
+ColumnsSolved resolve_column(System& sys, const DofMap& dofs, int m, const Eigen::VectorXd& x0, const Factor& base,
+                             int max_iterations, Timings& t) {
   ColumnsSolved out;
   out.modes = sys.modes;
-  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(sys.K_solve.rows(), static_cast<Eigen::Index>(cols.size()));
-  for (std::size_t k = 0; k < cols.size(); ++k) {
-    const Solution s = solve_near(sys.K_solve, sys.L_scaled.col(cols[k]), x0.col(cols[k]), base, resolve_tolerance,
-                                  max_iterations, resolve_restart);
-    t.solve += s.report.solve_seconds;
-    const int iterations = out.report.iterations + s.report.iterations;
-    const double residual = k ? std::max(out.report.relative_residual, s.report.relative_residual)
-                              : s.report.relative_residual;
-    std::vector<int> per_column = out.report.column_iterations;
-    per_column.push_back(s.report.iterations);
-    out.report = s.report;
-    out.report.iterations = iterations;  // all columns together
-    out.report.relative_residual = residual;
-    out.report.column_iterations = per_column;
-    out.converged = s.report.converged;
-    if (!out.converged) return out;
-    x.col(static_cast<Eigen::Index>(k)) = s.x.col(0);
-  }
+  const Solution s =
+      solve_near(sys.K_solve, sys.L_scaled.col(m), x0, base, resolve_tolerance, max_iterations, resolve_restart);
+  t.solve += s.report.solve_seconds;
+  out.report = s.report;
+  out.converged = s.report.converged;
+  if (!out.converged) return out;
   const auto t_check = Clock::now();
   out.X = Eigen::MatrixXd::Zero(sys.K_solve.rows(), 6);
-  for (std::size_t k = 0; k < cols.size(); ++k) out.X.col(cols[k]) = sys.D.cwiseProduct(x.col(static_cast<Eigen::Index>(k)));
-  check_solution(dofs, sys, cols, x, true, out);
+  out.X.col(m) = sys.D.cwiseProduct(s.x.col(0));
+  check_solution(dofs, sys, {m}, s.x, true, out);
   t.checks += seconds_since(t_check);
   move_assembly(sys.assembly, out.assembly);
   return out;
@@ -483,9 +471,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         for (std::size_t c = 0; c < col_states.size(); ++c) changed += col_states[c] != col_base_states[c];
         bool resolved = false;
         if (col_base && static_cast<int>(changed) <= 2 * max_gmres) {
-          Eigen::MatrixXd guesses = Eigen::MatrixXd::Zero(guess.size(), 6);
-          guesses.col(m) = guess;
-          again = resolve_columns(col_sys, dofs, {m}, guesses, *col_base, max_gmres, R.timings);
+          again = resolve_column(col_sys, dofs, m, guess, *col_base, max_gmres, R.timings);
           gmres_iterations += again.report.iterations;
           resolved = again.converged;
         }
