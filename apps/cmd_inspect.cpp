@@ -5,16 +5,11 @@
 
 #include "apps/commands.hpp"
 #include "libdem/checkpoint.hpp"
+#include "libstiff/report.hpp"
 
 namespace granstiff {
 
 namespace {
-
-nlohmann::json matrix_json(const dem::Mat3& m) {
-  nlohmann::json rows = nlohmann::json::array();
-  for (int i = 0; i < 3; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2)});
-  return rows;
-}
 
 // The documented, stable object of `inspect --json` (docs/cli.md).
 nlohmann::json inspect_json(const dem::Checkpoint& c) {
@@ -38,11 +33,11 @@ nlohmann::json inspect_json(const dem::Checkpoint& c) {
   j["friction"] = c.state.friction;
   j["step"] = o.step;
   j["time"] = o.time;
-  j["stress"] = matrix_json(o.stress);
-  j["strain"] = matrix_json(o.strain);
+  j["stress"] = stiff::matrix_json(o.stress);
+  j["strain"] = stiff::matrix_json(o.strain);
   j["volume_strain"] = o.volume_strain;
   j["shear_strain"] = o.shear_strain;
-  j["fabric"] = matrix_json(o.fabric);
+  j["fabric"] = stiff::matrix_json(o.fabric);
   j["elastic_energy"] = o.elastic_energy;
   j["inertial_number"] = o.inertial_number;
   if (c.meta.star_point) {

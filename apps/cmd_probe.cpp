@@ -45,12 +45,6 @@ struct ProbeArgs {
 
 const char* sign_text(double x) { return x > 0 ? "+" : "-"; }
 
-json matrix3_json(const dem::Mat3& m) {
-  json rows = json::array();
-  for (int i = 0; i < 3; ++i) rows.push_back({m(i, 0), m(i, 1), m(i, 2)});
-  return rows;
-}
-
 json vector6_json(const dem::Vector6& v) {
   json a = json::array();
   for (int m = 0; m < 6; ++m) a.push_back(v[m]);
@@ -299,15 +293,15 @@ void register_probe(CLI::App& app) {
                     {"unload_steps", s.unload_steps}};
     if (s.unload_first > 0) {
       json unload = run_json(r.unload), reload = run_json(r.reload);
-      unload["strain"] = matrix3_json(s.unload_first * dem::unload_unit_strain());
-      unload["stress_change"] = matrix3_json(r.unload.stress_change);
-      reload["strain"] = matrix3_json(-s.reload_fraction * s.unload_first * dem::unload_unit_strain());
-      reload["stress_change"] = matrix3_json(r.reload.stress_change);
+      unload["strain"] = stiff::matrix_json(s.unload_first * dem::unload_unit_strain());
+      unload["stress_change"] = stiff::matrix_json(r.unload.stress_change);
+      reload["strain"] = stiff::matrix_json(-s.reload_fraction * s.unload_first * dem::unload_unit_strain());
+      reload["stress_change"] = stiff::matrix_json(r.reload.stress_change);
       j["unload_first"] = {{"unload", unload}, {"reload", reload}};
     }
     if (s.prerelax_factor > 0) {
       j["prerelaxation"] = run_json(r.prerelaxation);
-      j["prerelaxation"]["stress_change"] = matrix3_json(r.prerelaxation.stress_change);
+      j["prerelaxation"]["stress_change"] = stiff::matrix_json(r.prerelaxation.stress_change);
     }
     j["A_raw"] = stiff::tensor_report_json(r.A_raw)["A"];
     j["A_raw_mandel"] = stiff::tensor_report_json(r.A_raw)["A_mandel"];
@@ -325,7 +319,7 @@ void register_probe(CLI::App& app) {
     j["column_signs"] = {{"loading", "+11 +22 -33 +23 +13 +12"}, {"unloading", "-11 -22 +33 -23 -13 -12"},
                          {"shear", "engineering shear strain (tensor strain / 2 on both entries)"}};
     if (s.subtract_drift) j["zero_probe"] = run_json(r.zero);
-    j["stress"] = matrix3_json(r.stress);
+    j["stress"] = stiff::matrix_json(r.stress);
     j["pressure"] = r.pressure;
     j["n_particles"] = r.n_particles;
     j["n_contacts"] = r.n_contacts;

@@ -33,16 +33,6 @@ json tensor_json(const Matrix6& a) {
   return out;
 }
 
-json matrix_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (int i = 0; i < m.rows(); ++i) {
-    json r = json::array();
-    for (int j = 0; j < m.cols(); ++j) r.push_back(m(i, j));
-    rows.push_back(r);
-  }
-  return rows;
-}
-
 // NaN and infinity are not JSON: null says "not available".
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
@@ -52,6 +42,16 @@ json ti_json(const TransverseIsotropy& ti) {
 }
 
 }  // namespace
+
+json matrix_json(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int i = 0; i < m.rows(); ++i) {
+    json r = json::array();
+    for (int j = 0; j < m.cols(); ++j) r.push_back(m(i, j));
+    rows.push_back(r);
+  }
+  return rows;
+}
 
 json tensor_report_json(const Matrix6& A) {
   json j;

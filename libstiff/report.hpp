@@ -16,6 +16,9 @@ namespace stiff {
 // shear_modulus}. Five TI constants when the defect is below 1e-10, else six.
 nlohmann::json tensor_report_json(const Matrix6& A);
 
+// A matrix as an array of its rows.
+nlohmann::json matrix_json(const Eigen::MatrixXd& m);
+
 // Writes each named tensor as a (3,3,3,3) dataset NAME and a (6,6) Mandel dataset NAME_mandel,
 // and `report` as the string attribute "report" of the root group; temporary file, renamed.
 void write_tensors_h5(const std::string& path, const std::vector<std::pair<std::string, Matrix6>>& tensors,
