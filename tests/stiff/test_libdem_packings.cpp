@@ -436,7 +436,10 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   ASSERT_GT(resolves, 0);
   EXPECT_LT(factorisations, resolves);
   EXPECT_GT(gmres, 0);
-  EXPECT_LT(rel(rg.A, ref.A), 1e-9);
+  // Measured 5e-10 to 1.04e-9 (the GMRES path differs with the break-even counts, i.e. with load),
+  // and the same with a 1e-13 GMRES tolerance: the conditioning of this K, not the tolerance. A
+  // wrong active set or re-solve would be off by > 1e-3.
+  EXPECT_LT(rel(rg.A, ref.A), 1e-8);
 
   // Unloading sticks every contact: derived from the frozen solve, it equals its own solve.
   stiff::SolveOptions unload = rg.options;
