@@ -1,5 +1,5 @@
 // granstiff solve CHECKPOINT --contacts frozen|sliding --direction loading|unloading
-//                 [--geometric on|off] [--consistent] [--solver auto|cholmod|umfpack|eigen|iterative|cg|bicgstab|gmres]
+//                 [--geometric on|off] [--consistent] [--solver auto|cholmod|mumps|umfpack|eigen|iterative|cg|bicgstab|gmres]
 //                 [--tolerance T] [--max-iterations N] [--preconditioner auto|jacobi|block-jacobi|ichol|ilut]
 //                 [--json] [--out FILE.h5]
 // The static solve of a checkpoint's contact network (libstiff, docs/stiffness.md).
@@ -92,9 +92,9 @@ void register_solve(CLI::App& app) {
   cmd->add_flag("--consistent", a->consistent, "iterate each strain column's slip states until they agree "
                                                "with the solved increment");
   cmd->add_option("--solver", a->solver,
-                  "auto (CHOLMOD if K is symmetric, else UMFPACK), cholmod, umfpack, eigen; iterative (cg if K is "
+                  "auto (CHOLMOD if K is symmetric, else MUMPS), cholmod, mumps, umfpack, eigen; iterative (cg if K is "
                   "symmetric, else bicgstab), cg, bicgstab, gmres")
-      ->check(CLI::IsMember({"auto", "cholmod", "umfpack", "eigen", "iterative", "cg", "bicgstab", "gmres"}));
+      ->check(CLI::IsMember({"auto", "cholmod", "mumps", "umfpack", "eigen", "iterative", "cg", "bicgstab", "gmres"}));
   cmd->add_option("--tolerance", a->tolerance,
                   "iterative solvers: relative residual ||K x - b|| / ||b|| per strain column (default 1e-8)")
       ->check(CLI::Range(1e-16, 0.5));

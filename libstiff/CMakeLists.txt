@@ -7,6 +7,11 @@ foreach(lib cholmod umfpack amd colamd suitesparseconfig)
   list(APPEND SUITESPARSE_LIBRARIES ${SUITESPARSE_${lib}_LIBRARY})
 endforeach()
 
+# MUMPS, sequential (Debian libmumps-seq-dev): the LU of the non-symmetric K.
+find_path(MUMPS_INCLUDE_DIR dmumps_c.h REQUIRED)
+find_library(MUMPS_dmumps_LIBRARY dmumps_seq REQUIRED)
+find_library(MUMPS_common_LIBRARY mumps_common_seq REQUIRED)
+
 add_library(stiff
   network.cpp
   network_checkpoint.cpp
@@ -15,6 +20,7 @@ add_library(stiff
   rattlers.cpp
   floppy.cpp
   solvers.cpp
+  mumps_factor.cpp
   iterative.cpp
   tensor.cpp
   transverse_isotropy.cpp
@@ -23,7 +29,7 @@ add_library(stiff
   report.cpp
   accuracy.cpp
 )
-target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
-                            PRIVATE ${SUITESPARSE_LIBRARIES} ${HDF5_C_LIBRARIES})
+                            PRIVATE ${SUITESPARSE_LIBRARIES} ${MUMPS_dmumps_LIBRARY} ${MUMPS_common_LIBRARY} ${HDF5_C_LIBRARIES})
 target_compile_options(stiff PRIVATE -Wall -Wextra)

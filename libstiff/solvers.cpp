@@ -81,6 +81,20 @@ Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B, std::sha
   return out;
 }
 
+Solution solve_mumps(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const Factor>* keep) {
+  Solution out;
+  auto lu = std::make_shared<const MumpsFactor>(K, out.report);
+  const auto t0 = Clock::now();
+  out.x = lu->solve_all(B, false);
+  // Refined one column at a time (MUMPS refines a single right-hand side), and only where needed.
+  for (int k = 0; k < B.cols(); ++k)
+    if (!out.report.failed && !(backward_error(K, out.x.col(k), B.col(k)) <= refine_above))
+      out.x.col(k) = lu->solve_all(B.col(k), true);
+  out.report.solve_seconds = seconds_since(t0);
+  if (keep) *keep = std::move(lu);
+  return out;
+}
+
 template <class Factorisation>
 Solution solve_eigen(const SparseMatrix& K, const Eigen::MatrixXd& B, const char* method) {
   Solution out;
@@ -232,6 +246,7 @@ Eigen::VectorXd LuFactor::solve(const Eigen::VectorXd& b, bool refine) const {
 Backend parse_backend(const std::string& name) {
   if (name == "auto" || name == "automatic") return Backend::automatic;
   if (name == "cholmod") return Backend::cholmod;
+  if (name == "mumps") return Backend::mumps;
   if (name == "umfpack") return Backend::umfpack;
   if (name == "eigen") return Backend::eigen;
   if (name == "iterative") return Backend::iterative;
@@ -239,13 +254,14 @@ Backend parse_backend(const std::string& name) {
   if (name == "bicgstab") return Backend::bicgstab;
   if (name == "gmres") return Backend::gmres;
   throw std::invalid_argument("solver: unknown backend '" + name +
-                              "' (cholmod, umfpack, eigen, iterative, cg, bicgstab, gmres or auto)");
+                              "' (cholmod, mumps, umfpack, eigen, iterative, cg, bicgstab, gmres or auto)");
 }
 
 std::string to_string(Backend b) {
   switch (b) {
     case Backend::automatic: return "auto";
     case Backend::cholmod: return "cholmod";
+    case Backend::mumps: return "mumps";
     case Backend::umfpack: return "umfpack";
     case Backend::eigen: return "eigen";
     case Backend::iterative: return "iterative";
@@ -309,14 +325,15 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
     empty.report.residual = 0;
     return empty;
   }
-  if (backend == Backend::automatic) backend = symmetric ? Backend::cholmod : Backend::umfpack;
+  if (backend == Backend::automatic) backend = symmetric ? Backend::cholmod : Backend::mumps;
   if (backend == Backend::iterative) backend = symmetric ? Backend::cg : Backend::bicgstab;
   if ((backend == Backend::cholmod || backend == Backend::cg) && !symmetric)
     throw std::invalid_argument("solver: " + to_string(backend) + " needs a symmetric K, and this one is not "
-                                "(prestress or sliding terms); use --solver umfpack, eigen or iterative (bicgstab)");
+                                "(prestress or sliding terms); use --solver mumps, umfpack, eigen or iterative (bicgstab)");
   Solution s;
   switch (backend) {
     case Backend::cholmod: s = solve_cholmod(K, B, keep); break;
+    case Backend::mumps: s = solve_mumps(K, B, keep); break;
     case Backend::umfpack: s = solve_umfpack(K, B, keep); break;
     case Backend::cg:
     case Backend::bicgstab:

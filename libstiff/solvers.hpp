@@ -1,7 +1,7 @@
 #pragma once
 // Solves of K X = B with several right-hand sides. Direct, on one factorisation: CHOLMOD
-// (symmetric positive definite), UMFPACK (general), and Eigen's SimplicialLDLT / SparseLU as an
-// independent cross-check. Iterative, to a relative tolerance (iterative.cpp): preconditioned
+// (symmetric positive definite), MUMPS (general; UMFPACK on request), and Eigen's SimplicialLDLT /
+// SparseLU as an independent cross-check. Iterative, to a relative tolerance (iterative.cpp): preconditioned
 // conjugate gradients (symmetric K), BiCGSTAB and restarted GMRES (any K). Every solve reports
 // what it cost and how good it is.
 #include <Eigen/Dense>
@@ -14,7 +14,7 @@
 namespace stiff {
 
 // `iterative` is cg for a symmetric K, bicgstab otherwise (as `automatic` picks a direct one).
-enum class Backend { automatic, cholmod, umfpack, eigen, iterative, cg, bicgstab, gmres };
+enum class Backend { automatic, cholmod, mumps, umfpack, eigen, iterative, cg, bicgstab, gmres };
 Backend parse_backend(const std::string& name);  // throws std::invalid_argument naming the value
 std::string to_string(Backend b);
 bool is_iterative(Backend b);
@@ -43,7 +43,7 @@ struct IterativeOptions {
 };
 
 struct SolverReport {
-  std::string backend;     // "cholmod", "umfpack", "eigen"
+  std::string backend;     // "cholmod", "mumps", "umfpack", "eigen"
   std::string method;      // e.g. "supernodal LL^T", "LU (unsymmetric strategy)"
   std::string ordering;    // fill-reducing ordering the backend chose
   double rcond = std::nan("");  // the backend's reciprocal condition estimate (NaN if none)
@@ -98,6 +98,28 @@ class LuFactor : public Factor {
   void* numeric_ = nullptr;
 };
 
+// LU factors of K (MUMPS, sequential multifrontal, SCOTCH ordering; mumps_factor.cpp). The general
+// backend: half UMFPACK's factorisation time and a seventh of its solve time on these networks.
+class MumpsFactor : public Factor {
+ public:
+  // Fills the report as LuFactor does (no rcond: MUMPS counts pivots below 1e-13 ||K|| instead, and
+  // any makes the report failed, "numerically singular"). Throws when MUMPS runs out of memory or
+  // fails otherwise.
+  MumpsFactor(const SparseMatrix& K, SolverReport& report);
+  ~MumpsFactor() override;
+  MumpsFactor(const MumpsFactor&) = delete;
+  MumpsFactor& operator=(const MumpsFactor&) = delete;
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const override;
+  // All columns in one solve; `refine`: two steps of iterative refinement against K.
+  Eigen::MatrixXd solve_all(const Eigen::MatrixXd& B, bool refine) const;
+  int rows() const override { return rows_; }
+
+ private:
+  struct Mumps;
+  std::unique_ptr<Mumps> mumps_;  // MUMPS's solve phase writes into its structure: hence the indirection
+  int rows_ = 0;
+};
+
 // Cholesky factors LL^T of a symmetric K (CHOLMOD, supernodal, its default orderings), read from
 // K's upper triangle.
 class CholeskyFactor : public Factor {
@@ -119,10 +141,10 @@ class CholeskyFactor : public Factor {
 };
 
 // `symmetric` says K equals its transpose (CHOLMOD and Eigen's LDL^T read its upper triangle).
-// Backend::automatic is CHOLMOD when symmetric, UMFPACK otherwise. Asking CHOLMOD for a
+// Backend::automatic is CHOLMOD when symmetric, MUMPS otherwise. Asking CHOLMOD for a
 // non-symmetric K throws std::invalid_argument.
 // Iterative backends use `iterative`; asking cg for a non-symmetric K throws the same way.
-// `keep`, when given, receives the factors if a direct backend of ours made them (CHOLMOD or
+// `keep`, when given, receives the factors if a direct backend of ours made them (CHOLMOD, MUMPS or
 // UMFPACK), and is reset otherwise.
 Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
                const IterativeOptions& iterative = {}, std::shared_ptr<const Factor>* keep = nullptr);

@@ -193,11 +193,12 @@ ColumnsSolved solve_columns(System& sys, const DofMap& dofs, const SolveOptions&
                                                  sci(s.report.rcond) + ")");
     // A symmetric K that CHOLMOD refuses may be indefinite but regular (prestress can make a
     // network unstable): LU answers that; a truly singular one is tethered below.
-    if (s.report.backend != "umfpack" && !iterative) {
-      Solution lu = solve(K_solve, L_scaled, Backend::umfpack, false, {}, keep);
+    const Backend lu_backend = opt.backend == Backend::umfpack ? Backend::umfpack : Backend::mumps;
+    if (s.report.backend != "umfpack" && s.report.backend != "mumps" && !iterative) {
+      Solution lu = solve(K_solve, L_scaled, lu_backend, false, {}, keep);
       add_times(lu.report);
       if (!numerically_singular(lu.report)) {
-        out.warnings.push_back("solved by UMFPACK LU instead: K is regular but not positive definite "
+        out.warnings.push_back("solved by " + lu.report.backend + " LU instead: K is regular but not positive definite "
                                "(an unstable network, or negative prestress stiffness)");
         s = lu;
       } else if (keep) {
@@ -213,7 +214,7 @@ ColumnsSolved solve_columns(System& sys, const DofMap& dofs, const SolveOptions&
       const SparseMatrix K_tethered = K_solve + out.tether * I;
       // An iterative backend stays iterative: the tether is what makes its system regular.
       s = iterative ? solve(K_tethered, L_scaled, opt.backend, symmetric, iopt)
-                    : solve(K_tethered, L_scaled, Backend::umfpack, false, {}, keep);
+                    : solve(K_tethered, L_scaled, lu_backend, false, {}, keep);
       add_times(s.report);
       out.singular = true;
       out.warnings.push_back("K is singular beyond the local spin modes (collective floppy modes): solved with a "

@@ -182,7 +182,7 @@ TEST(LibdemPackings, IsotropicRandomPacking) {
   // The default, prestress terms on: K is not symmetric (UMFPACK); the tensor moves by ~p/B.
   const auto d = solve(net, true, stiff::Backend::automatic);
   print("frozen, geometric on (default)", d);
-  EXPECT_EQ(d.solver.backend, "umfpack");
+  EXPECT_EQ(d.solver.backend, "mumps");
   EXPECT_LT(d.residual, 1e-10);
   expect_coherent_diagnostics(d);
   EXPECT_LT(isotropy_distance(d.A), 5e-2);
@@ -369,7 +369,7 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   std::printf("  per column (11 22 33 23 13 12): sliding / solves:");
   for (const auto& cc : r.consistency) std::printf(" %d/%d", cc.n_sliding_assumed, cc.iterations);
   std::printf("; %.1f s\n", since(t0));
-  EXPECT_EQ(r.solver.backend, "umfpack");
+  EXPECT_EQ(r.solver.backend, "mumps");
   EXPECT_TRUE(r.defined);
   EXPECT_LT(r.residual, 1e-10);
   expect_coherent_diagnostics(r);

@@ -149,7 +149,7 @@ TEST(LocalModes, SlidingContactModeThatTheLoadExcites) {
   o.direction = stiff::Direction::loading;
   const auto r = stiff::static_solve(h.net, o);
   EXPECT_EQ(r.n_sliding, 1u);
-  EXPECT_EQ(r.solver.backend, "umfpack");
+  EXPECT_EQ(r.solver.backend, "mumps");
   EXPECT_GT(r.asymmetry, 1e-3);
   ASSERT_EQ(r.floppy_modes.size(), 2u);
   int spins = 0, excited = 0;
@@ -210,7 +210,7 @@ TEST(LocalModes, FrictionlessParticleOnCoplanarContactsTranslatesFreely) {
   const auto g = stiff::static_solve(h.net, o);
   EXPECT_TRUE(g.floppy_modes.empty());
   EXPECT_FALSE(g.singular);
-  EXPECT_EQ(g.solver.backend, "umfpack");
+  EXPECT_EQ(g.solver.backend, "mumps");
   bool unstable = false;
   for (const auto& w : g.warnings) unstable |= w.find("not positive definite") != std::string::npos;
   EXPECT_TRUE(unstable);

@@ -65,9 +65,13 @@ TEST(StaticSolve, BackendsAgreeNonSymmetricAndCholmodRefuses) {
   const auto net = stiff::network_from_state(disordered(law, 22), law);
   const auto u = run(net, true, stiff::Backend::umfpack);
   const auto e = run(net, true, stiff::Backend::eigen);
+  const auto m = run(net, true, stiff::Backend::automatic);
   EXPECT_GT(u.asymmetry, 1e-8);  // the carried tangential forces make K non-symmetric
-  EXPECT_EQ(run(net, true, stiff::Backend::automatic).solver.backend, "umfpack");
+  EXPECT_EQ(m.solver.backend, "mumps");
+  EXPECT_EQ(m.solver.ordering, "SCOTCH");
+  EXPECT_LT(m.residual, 1e-12);
   EXPECT_LT(rel(e.A, u.A), 1e-10);
+  EXPECT_LT(rel(m.A, u.A), 1e-10);
   EXPECT_THROW(run(net, true, stiff::Backend::cholmod), std::invalid_argument);
 }
 
@@ -115,7 +119,7 @@ TEST(StaticSolve, SlidingTensorIsTheOneSidedResponseWhenConsistent) {
   o.direction = stiff::Direction::loading;
   o.consistent = true;
   const auto r = stiff::static_solve(net, o);
-  EXPECT_EQ(r.solver.backend, "umfpack");
+  EXPECT_EQ(r.solver.backend, "mumps");
   double worst = 0;
   for (int m = 0; m < 6; ++m) {
     EXPECT_TRUE(r.consistency[m].converged);
