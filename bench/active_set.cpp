@@ -106,6 +106,9 @@ int main(int argc, char** argv) {
       std::printf("    %s: assembly %.2f  floppy %.2f  analyse %.2f  factorise %.2f  solve %.2f  checks %.2f  total %.2f s\n",
                   r == &ref ? "refactorise" : "reuse      ", t.assembly, t.floppy, t.analyse, t.factorise, t.solve,
                   t.checks, t.total);
+      std::printf("    %s per column (solves / own factorisations / GMRES iterations):", r == &ref ? "refactorise" : "reuse      ");
+      for (const auto& c : r->result.consistency) std::printf(" %d/%d/%d", c.iterations, c.factorisations, c.gmres_iterations);
+      std::printf("\n");
     }
     std::fflush(stdout);
   }

@@ -22,6 +22,7 @@ add_library(stiff
   solvers.cpp
   mumps_factor.cpp
   iterative.cpp
+  gmres_near.cpp
   tensor.cpp
   transverse_isotropy.cpp
   static_solve.cpp

@@ -90,26 +90,6 @@ class BlockJacobi {
   std::vector<double> inverse_;
 };
 
-// The factors of a nearby matrix as an Eigen preconditioner: compute() ignores the matrix.
-class NearbyLu {
- public:
-  using StorageIndex = int;
-  enum { ColsAtCompileTime = Eigen::Dynamic, MaxColsAtCompileTime = Eigen::Dynamic };
-  void set(const Factor* f) { factor_ = f; }
-  template <typename MatType>
-  NearbyLu& analyzePattern(const MatType&) { return *this; }
-  template <typename MatType>
-  NearbyLu& factorize(const MatType&) { return *this; }
-  template <typename MatType>
-  NearbyLu& compute(const MatType&) { return *this; }
-  template <typename Rhs>
-  Eigen::VectorXd solve(const Rhs& b) const { return factor_->solve(Eigen::VectorXd(b)); }
-  Eigen::ComputationInfo info() const { return Eigen::Success; }
-
- private:
-  const Factor* factor_ = nullptr;
-};
-
 // Runs one Eigen iterative solver over the columns of B and fills the report.
 template <class Solver>
 Solution run(Solver& solver, const SparseMatrix& K, const Eigen::MatrixXd& B, const IterativeOptions& opt,
@@ -230,51 +210,6 @@ Solution solve_iterative(const SparseMatrix& K, const Eigen::MatrixXd& B, Backen
     default: break;
   }
   throw std::invalid_argument("solve_iterative: " + to_string(backend) + " is not an iterative backend");
-}
-
-Solution solve_near(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x0, const Factor& base,
-                    double tolerance, int max_iterations, int restart) {
-  if (base.rows() != K.rows()) throw std::invalid_argument("solve_near: the base factors do not match K's size");
-  Solution out;
-  out.report.backend = "gmres";
-  out.report.method = "GMRES(" + std::to_string(restart) + ") on the factors of a nearby K";
-  out.report.preconditioner = "nearby factors";
-  out.report.tolerance = tolerance;
-  out.report.max_iterations = max_iterations;
-  const auto t0 = Clock::now();
-  const double bn = b.norm();
-  if (bn == 0) {
-    out.x = Eigen::VectorXd::Zero(b.size());
-    out.report.relative_residual = 0;
-    out.report.column_iterations = {0};
-    return out;
-  }
-  Eigen::GMRES<SparseMatrix, NearbyLu> gmres;
-  gmres.preconditioner().set(&base);
-  gmres.set_restart(restart);
-  gmres.compute(K);
-  // Eigen's GMRES is preconditioned on the left: it stops on |M^-1 r| / |M^-1 b|, which can be
-  // well below the true relative residual. It continues, from where it stopped and to a tighter
-  // inner tolerance, until the true one is met or the iterations are spent.
-  out.x = x0;
-  double inner = tolerance;
-  double rel = INFINITY;
-  while (true) {
-    gmres.setTolerance(inner);
-    gmres.setMaxIterations(max_iterations - out.report.iterations);
-    out.x = gmres.solveWithGuess(b, Eigen::VectorXd(out.x));
-    out.report.iterations += static_cast<int>(gmres.iterations());
-    rel = (K * out.x - b).norm() / bn;
-    if (!std::isfinite(rel) || rel <= tolerance || gmres.info() == Eigen::NumericalIssue ||
-        out.report.iterations >= max_iterations || inner < 1e-3 * tolerance)
-      break;
-    inner *= std::max(1e-3, 0.5 * tolerance / rel);
-  }
-  out.report.column_iterations = {out.report.iterations};
-  out.report.relative_residual = std::isfinite(rel) ? rel : INFINITY;
-  out.report.converged = rel <= tolerance && gmres.info() != Eigen::NumericalIssue;
-  out.report.solve_seconds = seconds_since(t0);
-  return out;
 }
 
 }  // namespace stiff

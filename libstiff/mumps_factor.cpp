@@ -1,4 +1,4 @@
-// LU factors of a general K by MUMPS (sequential, multifrontal, SCOTCH ordering). On the
+// LU factors of a general K by MUMPS (sequential, multifrontal, METIS ordering). On the
 // prestressed contact networks its factorisation takes ~0.5x UMFPACK's time and its solves ~0.15x
 // (10,000 spheres: 13 s against 27 s, 0.23 s against 1.7 s for six columns; bench/README.md): K's
 // pattern is symmetric and MUMPS eliminates on that pattern's tree, where UMFPACK's fronts grow
@@ -11,6 +11,7 @@
 
 #include <dmumps_c.h>
 
+#include "libstiff/cholmod_view.hpp"
 #include "libstiff/solvers.hpp"
 
 namespace stiff {
@@ -33,6 +34,7 @@ constexpr double null_pivot_threshold = 1e-13;
 std::string ordering_name(int o) {
   switch (o) {
     case 0: return "AMD";
+    case 1: return "given";
     case 2: return "AMF";
     case 3: return "SCOTCH";
     case 4: return "PORD";
@@ -42,12 +44,31 @@ std::string ordering_name(int o) {
   }
 }
 
+// MUMPS's position of each unknown in the pivot order (1-based), from METIS on K's pattern (which
+// assembly makes symmetric) through CHOLMOD; empty if METIS fails. Not MUMPS's own SCOTCH: it is
+// randomised, and the same K then gave 3.66e11 to 3.78e11 flops and answers 2e-9 apart (rcond ~1e-7)
+// from one run to the next. Debian's sequential MUMPS has no METIS of its own.
+std::vector<int> metis_positions(const SparseMatrix& K) {
+  cholmod_common c;
+  cholmod_start(&c);
+  c.print = 0;
+  cholmod_sparse A = cholmod_view(K, 1);
+  std::vector<int> order(static_cast<std::size_t>(K.rows()));
+  const int ok = cholmod_metis(&A, nullptr, 0, 1, order.data(), &c);
+  cholmod_finish(&c);
+  if (!ok) return {};
+  std::vector<int> position(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) position[static_cast<std::size_t>(order[k])] = static_cast<int>(k) + 1;
+  return position;
+}
+
 }  // namespace
 
 struct MumpsFactor::Mumps {
   DMUMPS_STRUC_C id{};
   std::vector<int> row, col;  // 1-based triplets; MUMPS reads them again when it refines
   std::vector<double> value;
+  std::vector<int> position;  // the pivot order handed to MUMPS
 };
 
 MumpsFactor::MumpsFactor(const SparseMatrix& K, SolverReport& report)
@@ -74,7 +95,9 @@ MumpsFactor::MumpsFactor(const SparseMatrix& K, SolverReport& report)
   icntl(id, 2) = -1;
   icntl(id, 3) = -1;
   icntl(id, 4) = 0;
-  icntl(id, 7) = 3;    // SCOTCH (Debian's sequential MUMPS has no METIS); as good as METIS here
+  m.position = metis_positions(K);
+  icntl(id, 7) = m.position.empty() ? 0 : 1;  // METIS's order, given; AMD if METIS failed
+  if (!m.position.empty()) id.perm_in = m.position.data();
   icntl(id, 14) = 40;  // working-space margin over the analysis's estimate, percent
   icntl(id, 24) = 1;   // detect null pivots...
   cntl(id, 3) = null_pivot_threshold;  // ...below this times ||K||
@@ -88,7 +111,7 @@ MumpsFactor::MumpsFactor(const SparseMatrix& K, SolverReport& report)
   dmumps_c(&id);
   report.analyse_seconds = seconds_since(t0);
   if (infog(id, 1) < 0) throw std::runtime_error("MUMPS analysis failed (INFOG(1) = " + std::to_string(infog(id, 1)) + ")");
-  report.ordering = ordering_name(infog(id, 7));
+  report.ordering = m.position.empty() ? ordering_name(infog(id, 7)) : "METIS";
   t0 = Clock::now();
   // Out of working space (-8, -9): MUMPS's estimate was short; retry with a wider margin.
   for (int attempt = 0;; ++attempt) {

@@ -75,6 +75,12 @@ class Factor {
  public:
   virtual ~Factor() = default;
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& b) const = 0;
+  // Several right-hand sides; backends that stream their factors once for all override it.
+  virtual Eigen::MatrixXd solve_block(const Eigen::MatrixXd& B) const {
+    Eigen::MatrixXd X(B.rows(), B.cols());
+    for (Eigen::Index k = 0; k < B.cols(); ++k) X.col(k) = solve(Eigen::VectorXd(B.col(k)));
+    return X;
+  }
   virtual int rows() const = 0;
 };
 
@@ -98,7 +104,7 @@ class LuFactor : public Factor {
   void* numeric_ = nullptr;
 };
 
-// LU factors of K (MUMPS, sequential multifrontal, SCOTCH ordering; mumps_factor.cpp). The general
+// LU factors of K (MUMPS, sequential multifrontal, METIS ordering; mumps_factor.cpp). The general
 // backend: half UMFPACK's factorisation time and a seventh of its solve time on these networks.
 class MumpsFactor : public Factor {
  public:
@@ -112,6 +118,7 @@ class MumpsFactor : public Factor {
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const override;
   // All columns in one solve; `refine`: two steps of iterative refinement against K.
   Eigen::MatrixXd solve_all(const Eigen::MatrixXd& B, bool refine) const;
+  Eigen::MatrixXd solve_block(const Eigen::MatrixXd& B) const override { return solve_all(B, false); }
   int rows() const override { return rows_; }
 
  private:
@@ -132,6 +139,7 @@ class CholeskyFactor : public Factor {
   CholeskyFactor& operator=(const CholeskyFactor&) = delete;
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const override;
   Eigen::MatrixXd solve_all(const Eigen::MatrixXd& B) const;  // all columns in one supernodal solve
+  Eigen::MatrixXd solve_block(const Eigen::MatrixXd& B) const override { return solve_all(B); }
   int rows() const override { return rows_; }
 
  private:
@@ -153,13 +161,20 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
 Solution solve_iterative(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
                          const IterativeOptions& options);
 
-// K x = b by restarted GMRES preconditioned with the factors of a nearby matrix (`base`),
-// from the guess x0, to ||K x - b||_2 / ||b||_2 <= tolerance. When K - base has rank r, GMRES
-// reaches the answer within r + 1 iterations; a few contacts changing their slip state make r
-// small, and each iteration costs a pair of triangular solves instead of a new factorisation.
-// The report's method, iterations, relative_residual, converged and solve_seconds are filled.
-Solution solve_near(const SparseMatrix& K, const Eigen::VectorXd& b, const Eigen::VectorXd& x0, const Factor& base,
-                    double tolerance, int max_iterations, int restart);
+// Systems K_i x_i = b_i near the matrix whose factors are `base` (gmres_near.cpp): restarted
+// GMRES preconditioned on the right by those factors, from the guesses x0_i, each to
+// ||K_i x_i - b_i||_2 / ||b_i||_2 <= tolerance within its max_iterations. When K_i - base has rank r,
+// GMRES reaches the answer within r + 1 iterations; a few contacts changing their slip state make r
+// small, and each iteration costs a pair of triangular solves instead of a new factorisation. The
+// systems run in lockstep, their preconditioner solves in one block (base.solve_block). Each report's
+// method, iterations, relative_residual, converged and solve_seconds (its share) are filled.
+struct NearbySystem {
+  const SparseMatrix* K = nullptr;
+  Eigen::VectorXd b, x0;
+  int max_iterations = 0;
+};
+std::vector<Solution> solve_near(const std::vector<NearbySystem>& systems, const Factor& base, double tolerance,
+                                 int restart);
 
 // Normwise backward error of each column, the largest (see SolverReport::residual).
 double backward_error(const SparseMatrix& K, const Eigen::MatrixXd& x, const Eigen::MatrixXd& B);

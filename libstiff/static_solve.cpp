@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -236,40 +237,59 @@ ColumnsSolved solve_columns(System& sys, const DofMap& dofs, const SolveOptions&
   return out;
 }
 
-// Re-solves of one column on nearby factors: to this relative residual (scaled system). GMRES
+// Re-solves of columns on nearby factors: to this relative residual (scaled system). GMRES
 // stops when its iterations have cost what a new factorisation would (then one is made: a
 // re-solve costs at most twice the factorisation it may save), within these bounds.
 constexpr double resolve_tolerance = 1e-12;
 constexpr int resolve_min_iterations = 20, resolve_max_iterations = 1000;
 constexpr int resolve_restart = 100;
 
-// What a factorisation costs in GMRES iterations on its factors (one solve, one product with K),
-// from the base solve's own times.
-int break_even_iterations(const SolverReport& base, int columns) {
-  const double per_iteration = 1.5 * base.solve_seconds / std::max(columns, 1);
-  const double factorisation = base.analyse_seconds + base.factorise_seconds;
-  if (!(per_iteration > 0)) return resolve_max_iterations;
-  return std::clamp(static_cast<int>(factorisation / per_iteration), resolve_min_iterations, resolve_max_iterations);
+// Seconds of one GMRES iteration of one column on these factors when the columns re-solve in
+// lockstep: a sixth of one six-column block solve, and a product with K, timed once. A lone column
+// pays more (the factors stream from memory once per solve: one right-hand side costs ~2.7x its
+// share of six, MUMPS at 10,000 spheres), but then its attempt has twice the break-even count.
+double iteration_seconds(const Factor& f, const System& sys) {
+  const auto t0 = Clock::now();
+  const Eigen::MatrixXd z = f.solve_block(sys.L_scaled);
+  const Eigen::VectorXd w = sys.K_solve * z.col(0);
+  volatile double used = w[0];  // the product is part of what is timed
+  (void)used;
+  return seconds_since(t0) / static_cast<double>(std::max<Eigen::Index>(z.cols(), 1)) * 1.2;
 }
 
-// Column m of sys by GMRES on the factors of a nearby system, from the guess x0 (scaled units).
-// Not converged: sys is left as it was, for a direct solve.
-ColumnsSolved resolve_column(System& sys, const DofMap& dofs, int m, const Eigen::VectorXd& x0, const Factor& base,
-                             int max_iterations, Timings& t) {
-  ColumnsSolved out;
-  out.modes = sys.modes;
-  const Solution s =
-      solve_near(sys.K_solve, sys.L_scaled.col(m), x0, base, resolve_tolerance, max_iterations, resolve_restart);
-  t.solve += s.report.solve_seconds;
-  out.report = s.report;
-  out.converged = s.report.converged;
-  if (!out.converged) return out;
-  const auto t_check = Clock::now();
-  out.X = Eigen::MatrixXd::Zero(sys.K_solve.rows(), 6);
-  out.X.col(m) = sys.D.cwiseProduct(s.x.col(0));
-  check_solution(dofs, sys, {m}, s.x, true, out);
-  t.checks += seconds_since(t_check);
-  move_assembly(sys.assembly, out.assembly);
+// What a factorisation costs in GMRES iterations on its factors.
+int break_even_iterations(const SolverReport& factorised, double seconds_per_iteration) {
+  const double factorisation = factorised.analyse_seconds + factorised.factorise_seconds;
+  if (!(seconds_per_iteration > 0)) return resolve_max_iterations;
+  return std::clamp(static_cast<int>(factorisation / seconds_per_iteration), resolve_min_iterations,
+                    resolve_max_iterations);
+}
+
+// Column ms[k] of *systems[k] by GMRES on the factors of a nearby system, from guesses[k] (scaled
+// units), all in lockstep. A column that does not converge is returned unconverged with its system
+// left as it was, for a direct solve.
+std::vector<ColumnsSolved> resolve_columns(const std::vector<System*>& systems, const DofMap& dofs,
+                                           const std::vector<int>& ms, const std::vector<Eigen::VectorXd>& guesses,
+                                           const Factor& base, const std::vector<int>& max_iterations, Timings& t) {
+  std::vector<NearbySystem> near(systems.size());
+  for (std::size_t k = 0; k < systems.size(); ++k)
+    near[k] = {&systems[k]->K_solve, systems[k]->L_scaled.col(ms[k]), guesses[k], max_iterations[k]};
+  const std::vector<Solution> s = solve_near(near, base, resolve_tolerance, resolve_restart);
+  std::vector<ColumnsSolved> out(systems.size());
+  for (std::size_t k = 0; k < systems.size(); ++k) {
+    System& sys = *systems[k];
+    t.solve += s[k].report.solve_seconds;
+    out[k].modes = sys.modes;
+    out[k].report = s[k].report;
+    out[k].converged = s[k].report.converged;
+    if (!out[k].converged) continue;
+    const auto t_check = Clock::now();
+    out[k].X = Eigen::MatrixXd::Zero(sys.K_solve.rows(), 6);
+    out[k].X.col(ms[k]) = sys.D.cwiseProduct(s[k].x);
+    check_solution(dofs, sys, {ms[k]}, s[k].x, true, out[k]);
+    t.checks += seconds_since(t_check);
+    move_assembly(sys.assembly, out[k].assembly);
+  }
   return out;
 }
 
@@ -443,75 +463,123 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   const Eigen::VectorXd D_inverse = sys.D.cwiseInverse();
 
   if (opt.contacts == ContactMode::sliding) {
-    for (int m = 0; m < 6; ++m) {
+    // Active-set iteration, per column: flip every violator, re-solve, until the assumed states
+    // agree with the increment they produce. The columns go in rounds, so that the re-solves of
+    // all columns on the same factors run as one lockstep GMRES (one block solve per iteration).
+    // Each re-solve starts from the column's last answer on its last factors; a new factorisation
+    // only when that would not converge within what the factorisation costs.
+    struct ColumnRun {
       std::vector<std::size_t> violators;
-      R.consistency[m] = check_column(net, dofs, rattlers, candidate, states, -solved.X.col(m), m, opt.probe_strain, opt.column_sign[m],
-                                      opt.consistent ? &violators : nullptr);
-      if (!opt.consistent || violators.empty()) continue;
-      // Active-set iteration for this column: flip every violator, re-solve, until the assumed
-      // states agree with the increment they produce. Each re-solve starts from the last answer
-      // on the last factors; a new factorisation only when that does not converge.
-      std::vector<ContactState> col_states = states;
-      Eigen::VectorXd guess = D_inverse.cwiseProduct(solved.X.col(m));
-      // Every column starts on the base's factors; a column that needs its own keeps them for
-      // its later re-solves, which then change only the few contacts of that iteration.
-      std::shared_ptr<const Factor> col_base = base;
-      std::vector<ContactState> col_base_states = states;  // the slip states col_base factorises
-      int max_gmres = base ? break_even_iterations(solved.report, 6) : 0;
-      int iterations = 1, gmres_iterations = 0, factorisations = 0;
-      bool settled = false;
-      while (iterations < opt.max_active_set_iterations) {
-        for (std::size_t c : violators)
-          col_states[c] = col_states[c] == ContactState::sliding ? ContactState::sticking : ContactState::sliding;
-        System col_sys = prepare_system(net, dofs, rattlers, col_states, opt, R.timings);
-        ColumnsSolved again;
-        // GMRES converges within rank(K - base) + 1 iterations, and each changed contact adds one
-        // to that rank (a rank-one change of its tangent): past twice the break-even count the
-        // attempt would most likely be wasted.
+      std::vector<ContactState> states;
+      Eigen::VectorXd guess;
+      // Every column starts on the base's factors; a column that needs its own keeps them for its
+      // later re-solves, which then change only the few contacts of that iteration.
+      std::shared_ptr<const Factor> base;
+      std::vector<ContactState> base_states;  // the slip states `base` factorises
+      int max_gmres = 0, iterations = 1, gmres_iterations = 0, factorisations = 0;
+      bool entered = false, active = false, settled = false;
+    };
+    double per_iteration = 0;  // seconds of one GMRES iteration, timed on the first factors used
+    auto caps = [&](const SolverReport& factorised, const Factor& f, const System& sys) {
+      if (!(per_iteration > 0)) per_iteration = iteration_seconds(f, sys);
+      return break_even_iterations(factorised, per_iteration);
+    };
+    std::array<ColumnRun, 6> runs;
+    for (int m = 0; m < 6; ++m) {
+      ColumnRun& run = runs[m];
+      R.consistency[m] = check_column(net, dofs, rattlers, candidate, states, -solved.X.col(m), m, opt.probe_strain,
+                                      opt.column_sign[m], opt.consistent ? &run.violators : nullptr);
+      run.entered = run.active = opt.consistent && !run.violators.empty();
+      if (!run.active) continue;
+      run.states = states;
+      run.guess = D_inverse.cwiseProduct(solved.X.col(m));
+      run.base = base;
+      run.base_states = states;
+    }
+    while (true) {
+      std::vector<int> ms;
+      for (int m = 0; m < 6; ++m)
+        if (runs[m].active && runs[m].iterations >= opt.max_active_set_iterations) runs[m].active = false;
+        else if (runs[m].active) ms.push_back(m);
+      if (ms.empty()) break;
+      std::array<System, 6> col_sys;
+      std::array<ColumnsSolved, 6> again;
+      std::array<bool, 6> resolved{};
+      // GMRES converges within rank(K - base) + 1 iterations, and each changed contact adds one to
+      // that rank (a rank-one change of its tangent): past twice the break-even count the attempt
+      // would most likely be wasted.
+      std::vector<std::pair<const Factor*, int>> by_factor;
+      for (int m : ms) {
+        ColumnRun& run = runs[m];
+        for (std::size_t c : run.violators)
+          run.states[c] = run.states[c] == ContactState::sliding ? ContactState::sticking : ContactState::sliding;
+        col_sys[m] = prepare_system(net, dofs, rattlers, run.states, opt, R.timings);
         std::size_t changed = 0;
-        for (std::size_t c = 0; c < col_states.size(); ++c) changed += col_states[c] != col_base_states[c];
-        bool resolved = false;
-        if (col_base && static_cast<int>(changed) <= 2 * max_gmres) {
-          again = resolve_column(col_sys, dofs, m, guess, *col_base, max_gmres, R.timings);
-          gmres_iterations += again.report.iterations;
-          resolved = again.converged;
+        for (std::size_t c = 0; c < run.states.size(); ++c) changed += run.states[c] != run.base_states[c];
+        if (run.base && run.max_gmres == 0) run.max_gmres = caps(solved.report, *run.base, col_sys[m]);
+        if (run.base && static_cast<int>(changed) <= 2 * run.max_gmres) by_factor.emplace_back(run.base.get(), m);
+      }
+      // One lockstep GMRES per shared factor.
+      std::stable_sort(by_factor.begin(), by_factor.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (std::size_t first = 0, last = 0; first < by_factor.size(); first = last) {
+        std::vector<System*> systems;
+        std::vector<int> cols, max_its;
+        std::vector<Eigen::VectorXd> guesses;
+        for (last = first; last < by_factor.size() && by_factor[last].first == by_factor[first].first; ++last) {
+          const int m = by_factor[last].second;
+          systems.push_back(&col_sys[m]);
+          cols.push_back(m);
+          guesses.push_back(runs[m].guess);
+          max_its.push_back(runs[m].max_gmres);
         }
-        if (!resolved) {
-          again = solve_columns(col_sys, dofs, opt, R.timings, keep_factors ? &col_base : nullptr);
-          if (col_base) {
-            max_gmres = break_even_iterations(again.report, 6);
-            col_base_states = col_states;
-          }
-          ++factorisations;
-        }
-        ++iterations;
-        violators.clear();
-        const Eigen::VectorXd q = -again.X.col(m);
-        guess = D_inverse.cwiseProduct(again.X.col(m));
-        ColumnConsistency cc = check_column(net, dofs, rattlers, candidate, col_states, q, m, opt.probe_strain, opt.column_sign[m], &violators);
-        t0 = Clock::now();
-        R.A.col(m) = again.assembly.stress_strain.col(m) - again.assembly.stress_dofs * again.X.col(m);
-        R.A_affine.col(m) = again.assembly.stress_strain.col(m);
-        R.fluctuations.col(m) = q;
-        R.timings.tensor += seconds_since(t0);
-        R.residual = std::max(R.residual, again.residual);
-        solver_residual = std::max(solver_residual, again.solver_residual);
-        solves_converged = solves_converged && again.converged;
-        for (const auto& w : again.warnings)
-          if (std::find(R.warnings.begin(), R.warnings.end(), w) == R.warnings.end()) R.warnings.push_back(w);
-        R.consistency[m] = cc;
-        if (violators.empty()) {
-          settled = true;
-          break;
+        std::vector<ColumnsSolved> s = resolve_columns(systems, dofs, cols, guesses, *by_factor[first].first, max_its,
+                                                       R.timings);
+        for (std::size_t k = 0; k < cols.size(); ++k) {
+          runs[cols[k]].gmres_iterations += s[k].report.iterations;
+          resolved[cols[k]] = s[k].converged;
+          again[cols[k]] = std::move(s[k]);
         }
       }
-      R.consistency[m].iterations = iterations;
-      R.consistency[m].gmres_iterations = gmres_iterations;
-      R.consistency[m].factorisations = factorisations;
-      R.consistency[m].converged = settled;
-      if (!settled)
+      for (int m : ms) {
+        ColumnRun& run = runs[m];
+        if (!resolved[m]) {
+          again[m] = solve_columns(col_sys[m], dofs, opt, R.timings, keep_factors ? &run.base : nullptr);
+          if (run.base) {
+            run.max_gmres = caps(again[m].report, *run.base, col_sys[m]);
+            run.base_states = run.states;
+          }
+          ++run.factorisations;
+        }
+        ++run.iterations;
+        run.violators.clear();
+        const Eigen::VectorXd q = -again[m].X.col(m);
+        run.guess = D_inverse.cwiseProduct(again[m].X.col(m));
+        ColumnConsistency cc = check_column(net, dofs, rattlers, candidate, run.states, q, m, opt.probe_strain,
+                                            opt.column_sign[m], &run.violators);
+        t0 = Clock::now();
+        R.A.col(m) = again[m].assembly.stress_strain.col(m) - again[m].assembly.stress_dofs * again[m].X.col(m);
+        R.A_affine.col(m) = again[m].assembly.stress_strain.col(m);
+        R.fluctuations.col(m) = q;
+        R.timings.tensor += seconds_since(t0);
+        R.residual = std::max(R.residual, again[m].residual);
+        solver_residual = std::max(solver_residual, again[m].solver_residual);
+        solves_converged = solves_converged && again[m].converged;
+        for (const auto& w : again[m].warnings)
+          if (std::find(R.warnings.begin(), R.warnings.end(), w) == R.warnings.end()) R.warnings.push_back(w);
+        R.consistency[m] = cc;
+        if (run.violators.empty()) run.settled = true, run.active = false;
+      }
+    }
+    for (int m = 0; m < 6; ++m) {
+      const ColumnRun& run = runs[m];
+      if (!run.entered) continue;
+      R.consistency[m].iterations = run.iterations;
+      R.consistency[m].gmres_iterations = run.gmres_iterations;
+      R.consistency[m].factorisations = run.factorisations;
+      R.consistency[m].converged = run.settled;
+      if (!run.settled)
         R.warnings.push_back("active set of strain column " + std::to_string(m) + " did not settle in " +
-                             std::to_string(iterations) + " solves");
+                             std::to_string(run.iterations) + " solves");
     }
   }
 

@@ -38,3 +38,6 @@ target_link_libraries(stiff_probe_test PRIVATE stiff_test_support stiff dem)
 # The iterative backends against the direct ones.
 granstiff_test(stiff_iterative_test test_iterative.cpp)
 target_link_libraries(stiff_iterative_test PRIVATE stiff_test_support stiff dem)
+# GMRES on nearby factors, several systems in lockstep (the consistent sliding solve's re-solves).
+granstiff_test(stiff_gmres_near_test test_gmres_near.cpp)
+target_link_libraries(stiff_gmres_near_test PRIVATE stiff)

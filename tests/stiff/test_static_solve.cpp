@@ -68,7 +68,7 @@ TEST(StaticSolve, BackendsAgreeNonSymmetricAndCholmodRefuses) {
   const auto m = run(net, true, stiff::Backend::automatic);
   EXPECT_GT(u.asymmetry, 1e-8);  // the carried tangential forces make K non-symmetric
   EXPECT_EQ(m.solver.backend, "mumps");
-  EXPECT_EQ(m.solver.ordering, "SCOTCH");
+  EXPECT_EQ(m.solver.ordering, "METIS");
   EXPECT_LT(m.residual, 1e-12);
   EXPECT_LT(rel(e.A, u.A), 1e-10);
   EXPECT_LT(rel(m.A, u.A), 1e-10);
