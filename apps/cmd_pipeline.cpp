@@ -306,7 +306,7 @@ void register_pipeline(CLI::App& app) {
       ->check(CLI::Range(0.0, 0.5));
   cmd->add_option("--sliding-tolerance", a->sliding_tolerance,
                   "Sliding cases: BiCGSTAB (block Jacobi) to this relative residual, e.g. 1e-10 (A to ~1e-11 of UMFPACK, "
-                  "2x faster at small shear, far slower near the plateau where K is nearly singular); default 0: UMFPACK")
+                  "2x faster at small shear, far slower near the plateau where K is nearly singular); default 0: direct LU (MUMPS)")
       ->check(CLI::Range(0.0, 1e-2));
   cmd->add_option("--compare-tolerances", a->compare_tolerances,
                   "Extra sliding-loading solves at these cap tolerances, comma-separated (0: the DEM's flags only; default none)")

@@ -19,7 +19,7 @@ struct CaseSpec {
   bool geometric = true;       // prestress terms (static)
   bool consistent = false;     // active-set iteration (static, sliding)
   double cap_tolerance = 0;    // contacts with |f_T| >= (1 - tol) mu f_N also sliding (static, sliding); 0: flags
-  double iterative_tolerance = 0;  // > 0: BiCGSTAB (block Jacobi) to this relative residual instead of UMFPACK
+  double iterative_tolerance = 0;  // > 0: BiCGSTAB (block Jacobi) to this relative residual instead of the direct LU
   double mu = 0;               // probes: friction during the probes (0: the checkpoint's)
   double strain = 1e-6;        // probes
 };
@@ -27,7 +27,7 @@ struct CaseSpec {
 struct CaseSettings {
   double cap_tolerance = 1e-3;               // of the main sliding cases
   std::vector<double> compare_tolerances;    // extra sliding-loading solves (0 = the raw flags)
-  // The sliding cases' solver: BiCGSTAB (block Jacobi) to this tolerance, 0: UMFPACK. Opt-in: it
+  // The sliding cases' solver: BiCGSTAB (block Jacobi) to this tolerance, 0: direct LU. Opt-in: it
   // matches UMFPACK to 2e-11 and is 2x faster at small shear (quick star 3), but near the
   // plateau (gamma/Phi0 = 2, hundreds of sliding contacts) K is nearly singular and BiCGSTAB ran
   // to its iteration cap in every active-set solve: > 150 s against UMFPACK's ~40 s.

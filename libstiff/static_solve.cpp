@@ -166,7 +166,7 @@ void check_solution(const DofMap& dofs, const System& sys, const std::vector<int
 }
 
 // All six columns of sys, directly (or iteratively with an iterative backend). `keep` receives
-// UMFPACK's factors when it solved the system.
+// the LU (or Cholesky) factors when a direct backend solved the system.
 ColumnsSolved solve_columns(System& sys, const DofMap& dofs, const SolveOptions& opt, Timings& t,
                             std::shared_ptr<const Factor>* keep = nullptr) {
   ColumnsSolved out;
