@@ -26,3 +26,8 @@ target_compile_options(bench_stiff_accuracy PRIVATE -Wall -Wextra)
 add_executable(bench_active_set active_set.cpp)
 target_link_libraries(bench_active_set PRIVATE stiff dem CLI11::CLI11)
 target_compile_options(bench_active_set PRIVATE -Wall -Wextra)
+# LAMMPS's velocity-driven strain probes vs ours vs the direct static solve on one frictionless packing (issue 5).
+add_executable(bench_probe_vs_lammps probe_vs_lammps.cpp)
+target_link_libraries(bench_probe_vs_lammps PRIVATE stiff dem CLI11::CLI11)
+target_compile_options(bench_probe_vs_lammps PRIVATE -Wall -Wextra)
+target_compile_definitions(bench_probe_vs_lammps PRIVATE GRANSTIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -33,6 +33,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bench/lammps_io.hpp"
 #include "libdem/checkpoint.hpp"
 #include "libdem/engine.hpp"
 #include "libdem/observables.hpp"
@@ -42,6 +43,9 @@
 namespace fs = std::filesystem;
 
 namespace {
+
+using bench::find_on_path;
+using bench::shell_quote;
 
 struct Options {
   std::string checkpoint;
@@ -84,26 +88,6 @@ std::string load_average() {
   std::string a, b, c;
   if (!(f >> a >> b >> c)) return "unknown";
   return a + " " + b + " " + c;
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string find_on_path(const std::string& name) {
-  if (name.find('/') != std::string::npos) return fs::exists(name) ? name : "";
-  const char* path = std::getenv("PATH");
-  if (!path) return "";
-  std::stringstream ss(path);
-  std::string dir;
-  while (std::getline(ss, dir, ':')) {
-    const fs::path p = fs::path(dir.empty() ? "." : dir) / name;
-    std::error_code ec;
-    if (fs::is_regular_file(p, ec) && access(p.c_str(), X_OK) == 0) return p.string();
-  }
-  return "";
 }
 
 double process_cpu_seconds() {
@@ -205,25 +189,9 @@ void time_ours_once(const Packing& packing, double mu, int threads, const Option
 // ---------------------------------------------------------------------------------------------
 // LAMMPS
 
-// The packing as a LAMMPS data file (atom_style sphere), Cartesian positions wrapped into the box.
+// The packing as a LAMMPS data file (bench/lammps_io.hpp).
 void write_lammps_data(const Packing& packing, const fs::path& path) {
-  const dem::State& s = packing.state;
-  const dem::Mat3& H = s.cell.H;
-  std::ofstream f(path);
-  f << std::setprecision(17);
-  f << "LAMMPS data file from bench_dem_throughput: " << packing.source << "\n\n";
-  f << s.particles.size() << " atoms\n1 atom types\n\n";
-  f << "0 " << H(0, 0) << " xlo xhi\n0 " << H(1, 1) << " ylo yhi\n0 " << H(2, 2) << " zlo zhi\n\n";
-  f << "Atoms # sphere\n\n";
-  for (std::size_t a = 0; a < s.particles.size(); ++a) {
-    dem::Vec3 u = s.particles.position[a];
-    for (int c = 0; c < 3; ++c) u[c] -= std::floor(u[c]);
-    const dem::Vec3 x = H * u;
-    const double r = s.particles.radius[a];
-    const double density = s.particles.mass[a] / (4.0 / 3.0 * std::numbers::pi * r * r * r);
-    f << a + 1 << " 1 " << 2.0 * r << ' ' << density << ' ' << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
-  }
-  if (!f) throw std::runtime_error("cannot write " + path.string());
+  bench::write_lammps_data(packing.state, packing.source, path);
 }
 
 struct LammpsRun {
