@@ -57,6 +57,9 @@ struct Row {
   double error = NAN;           // ||A - A_ref|| / ||A_ref|| (81 components), last repeat
   double error_spread = 0;      // max - min of the error over the repeats
   std::string note;
+  std::string law;              // LAMMPS rows: which law, for the "vs LAMMPS converged" column
+  bool reference = false;
+  Matrix6 A = Matrix6::Zero();  // last repeat
 };
 
 std::string fmt(double v, const char* f) {
@@ -75,12 +78,17 @@ struct LammpsSetting {
   std::string scheme = "central";  // central | onesided
   int nstrain = 500, nrelax = 1000;
   int repeats = 0;                 // 0: --repeats
+  double zeta_factor = 1;          // times --zeta
+  int dt_factor = 1;               // times our stiffness step (Verlet is stable well beyond it)
+  bool reference = false;          // the converged row other rows of the same law are compared with
   std::string label() const {
     std::ostringstream s;
     s << (law == "granular" ? "pair granular" : "gran/hertz/history") << ", "
       << (drive == "velocity" ? "deform remap v + affine velocity" : "deform remap x, no velocity") << ", "
       << (scheme == "central" ? "central ±h (12 probes)" : "one-sided +h and zero probe (7)") << ", " << nstrain
       << " straining + " << nrelax << " relaxing steps";
+    if (zeta_factor != 1) s << ", damping " << zeta_factor << " × zeta";
+    if (dt_factor != 1) s << ", dt × " << dt_factor;
     return s.str();
   }
 };
@@ -195,7 +203,7 @@ int main(int argc, char** argv) {
   app.add_option("--lammps", lammps, "LAMMPS binary (default: lmp, lmp_serial, lmp_mpi on PATH)");
   app.add_option("--workdir", workdir, "LAMMPS data file, inputs' logs (default: a new temp folder)");
   app.add_option("--lammps-inputs", inputs);
-  app.add_option("--zeta", zeta, "LAMMPS relaxation: fix viscous rate gamma/m, 1/s (default 0.01/dt)");
+  app.add_option("--zeta", zeta, "LAMMPS relaxation: fix viscous rate gamma/m, 1/s (default 0.1/dt, the best of the scan in bench/README.md)");
   app.add_option("--strain", h, "probe strain h (both codes)");
   app.add_option("--long-relax", long_relax, "relaxing steps of the converged LAMMPS row (0: skip it)");
   app.add_flag("--no-lammps", no_lammps);
@@ -225,7 +233,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   const double dt = st.time_step;  // our stiffness step (safety * sqrt(m / k_max)); FIRE may grow it
-  if (zeta <= 0) zeta = 0.01 / dt;
+  if (zeta <= 0) zeta = 0.1 / dt;
   const Vector6 sigma_ours = dem::voigt_of(engine.stress());
   const double p_ours = -engine.stress().trace() / 3;
   const dem::Material& mat = scene.material;
@@ -253,7 +261,7 @@ int main(int argc, char** argv) {
   frozen.contacts = stiff::ContactMode::frozen;
   frozen.geometric = true;
   stiff::StaticSolveResult ref;
-  Row ref_row{"granstiff", "direct static solve (A_ref)", "", {}, 0, 0, ""};
+  Row ref_row{"granstiff", "direct static solve (A_ref)", "", {}, 0, 0, "", "", false, Matrix6::Zero()};
   for (int r = 0; r < repeats; ++r) {
     const auto t0 = Clock::now();
     ref = stiff::static_solve(stiff::network_from_state(engine.state(), engine.law()), frozen);
@@ -271,11 +279,14 @@ int main(int argc, char** argv) {
   struct OurSetting {
     bool central;
     double tol;
+    bool zero_probe = true;  // central: the drift cancels in the difference anyway
   };
   for (const OurSetting os : {OurSetting{false, 1e-7}, OurSetting{false, 1e-8}, OurSetting{true, 1e-7},
-                              OurSetting{true, 1e-8}}) {
-    Row row{"granstiff", os.central ? "DEM probes, central ±h (12 + 2 zero probes)" : "DEM probes, one-sided + zero probe",
-            "", {}, NAN, 0, ""};
+                              OurSetting{true, 1e-8}, OurSetting{true, 1e-7, false}, OurSetting{true, 1e-8, false}}) {
+    Row row{"granstiff",
+            !os.central ? "DEM probes, one-sided + zero probe (7)"
+                        : os.zero_probe ? "DEM probes, central ±h (12 + 2 zero probes)" : "DEM probes, central ±h (12)",
+            "", {}, NAN, 0, "", "", false, Matrix6::Zero()};
     std::vector<double> errs;
     std::int64_t steps = 0;
     for (int r = 0; r < repeats; ++r) {
@@ -283,6 +294,7 @@ int main(int argc, char** argv) {
       s.strain = h;
       s.tolerance = os.tol;
       s.prerelax_factor = 0;
+      s.subtract_drift = os.zero_probe;
       s.max_steps = 400000;
       s.direction = dem::ProbeDirection::loading;
       const auto t0 = Clock::now();
@@ -335,17 +347,36 @@ int main(int argc, char** argv) {
     bench::write_lammps_data(st, checkpoint, data, true);
     std::fprintf(stderr, "LAMMPS: %s, work folder %s\n", lmp.c_str(), workdir.c_str());
 
-    std::vector<LammpsSetting> settings = {
-        {"granular", "velocity", "central", 500, 1000, 0},  {"granular", "velocity", "central", 500, 500, 0},
-        {"granular", "velocity", "central", 500, 2000, 0},  {"granular", "velocity", "onesided", 500, 1000, 0},
-        {"granular", "velocity", "onesided", 500, 500, 0},  {"granular", "velocity", "central", 100, 1000, 0},
-        {"hertzhistory", "velocity", "central", 500, 1000, 0}, {"granular", "remap", "central", 500, 1000, 1},
+    auto S = [](std::string law, std::string drive, std::string scheme, int ns, int nr, int reps = 0) {
+      LammpsSetting l;
+      l.law = law, l.drive = drive, l.scheme = scheme, l.nstrain = ns, l.nrelax = nr, l.repeats = reps;
+      return l;
     };
-    if (long_relax > 0) settings.push_back({"granular", "velocity", "central", 500, long_relax, 1});
+    std::vector<LammpsSetting> settings = {
+        S("granular", "velocity", "central", 500, 1000),  S("granular", "velocity", "central", 500, 500),
+        S("granular", "velocity", "central", 500, 250),   S("granular", "velocity", "central", 200, 500),
+        S("granular", "velocity", "central", 100, 500),   S("granular", "velocity", "onesided", 500, 1000),
+        S("granular", "velocity", "onesided", 500, 500),  S("hertzhistory", "velocity", "central", 500, 1000),
+    };
+    settings.push_back(S("granular", "velocity", "central", 250, 500));
+    settings.back().dt_factor = 2;
+    settings.push_back(S("granular", "remap", "central", 500, 1000, 1));
+    // the damping: the main row's setting at other zeta (the time is the main row's)
+    for (double f : {0.1, 0.3, 3.0}) {
+      settings.push_back(S("granular", "velocity", "central", 500, 1000, 1));
+      settings.back().zeta_factor = f;
+    }
+    // converged LAMMPS, per law: what its contact law gives against our A_ref (lever arms, see
+    // the README), and the reference of the "vs LAMMPS converged" column
+    if (long_relax > 0)
+      for (const char* law : {"granular", "hertzhistory"}) {
+        settings.push_back(S(law, "velocity", "central", 500, long_relax, 1));
+        settings.back().reference = true;
+      }
     bool pressure_said = false;
     int run_id = 0;
     for (const LammpsSetting& ls : settings) {
-      Row row{"LAMMPS", ls.drive == "velocity" ? "velocity-driven probes" : "position-remap probes", ls.label(), {}, NAN, 0, ""};
+      Row row{"LAMMPS", ls.drive == "velocity" ? "velocity-driven probes" : "position-remap probes", ls.label(), {}, NAN, 0, "", "", false, Matrix6::Zero()};
       std::vector<double> errs;
       const int reps = ls.repeats > 0 ? ls.repeats : repeats;
       LammpsA last;
@@ -357,7 +388,7 @@ int main(int argc, char** argv) {
                       " -var E %.17g -var nu %.17g -var mu 1 -var kn %.17g -var kt %.17g -var skin %.17g -var dt %.17g"
                       " -var h %.17g -var zeta %.17g -var mass %.17g",
                       E, mat.poisson, 4.0 / 3.0 * law.effective_modulus, 8.0 * law.effective_shear_modulus,
-                      scene.engine.skin, dt, h, zeta, mass);
+                      scene.engine.skin, dt * ls.dt_factor, h, zeta * ls.zeta_factor, mass);
         cmd << "cd " << bench::shell_quote(workdir) << " && OMP_NUM_THREADS=1 " << bench::shell_quote(lmp)
             << " -nocite -screen none -log " << bench::shell_quote(log.string()) << " -in "
             << bench::shell_quote((fs::path(inputs) / "probes.in").string()) << " -var data "
@@ -395,6 +426,9 @@ int main(int argc, char** argv) {
       }
       row.error = errs.back();
       row.error_spread = *std::max_element(errs.begin(), errs.end()) - *std::min_element(errs.begin(), errs.end());
+      row.law = ls.law;
+      row.reference = ls.reference;
+      row.A = last.A;
       if (ls.drive == "velocity" && ls.law == "granular" && ls.nrelax == 1000 && ls.scheme == "central" &&
           ls.nstrain == 500) {
         char s[200];
@@ -417,15 +451,21 @@ int main(int argc, char** argv) {
   for (const auto& l : header) md << "- " << l << '\n';
   md << "- times: ours wall (" << threads << " thread), LAMMPS the sum of its Loop time lines (1 rank); median of "
      << repeats << " (min..max); error ‖A − A_ref‖/‖A_ref‖ over the 81 components (spread over the repeats)\n\n";
-  md << "| code | method | setting | s (median) | min..max | error | error × s | note |\n|---|---|---|---:|---|---:|---:|---|\n";
+  md << "| code | method | setting | s (median) | min..max | error | error × s | vs LAMMPS converged | note |\n"
+        "|---|---|---|---:|---|---:|---:|---:|---|\n";
   for (const Row& r : rows) {
+    std::string vs_conv = "–";
+    for (const Row& c : rows)
+      if (!r.law.empty() && c.reference && c.law == r.law && &c != &r)
+        vs_conv = fmt(stiff::frobenius_norm(r.A - c.A) / ref_norm, "%.1e");
+    if (r.reference) vs_conv = "(itself)";
     const double med = median(r.seconds);
     const auto mm = std::minmax_element(r.seconds.begin(), r.seconds.end());
     md << "| " << r.code << " | " << r.method << " | " << r.setting << " | " << fmt(med, "%.2f") << " | "
        << fmt(*mm.first, "%.2f") << ".." << fmt(*mm.second, "%.2f") << " | "
        << (r.error == 0 ? std::string("0") : fmt(r.error, "%.1e"))
        << (r.error_spread > 0 ? " (±" + fmt(r.error_spread / 2, "%.0e") + ")" : "") << " | "
-       << (r.error == 0 ? std::string("–") : fmt(r.error * med, "%.1e")) << " | " << r.note << " |\n";
+       << (r.error == 0 ? std::string("–") : fmt(r.error * med, "%.1e")) << " | " << vs_conv << " | " << r.note << " |\n";
   }
   std::fputs(md.str().c_str(), stdout);
   if (!markdown.empty()) std::ofstream(markdown) << md.str();
