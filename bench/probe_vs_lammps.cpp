@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <map>
 #include <regex>
@@ -87,7 +88,7 @@ struct LammpsSetting {
       << (drive == "velocity" ? "deform remap v + affine velocity" : "deform remap x, no velocity") << ", "
       << (scheme == "central" ? "central ±h (12 probes)" : "one-sided +h and zero probe (7)") << ", " << nstrain
       << " straining + " << nrelax << " relaxing steps";
-    if (zeta_factor != 1) s << ", damping " << zeta_factor << " × zeta";
+    if (zeta_factor != 1) s << ", damping zeta × " << std::setprecision(3) << zeta_factor;
     if (dt_factor != 1) s << ", dt × " << dt_factor;
     return s.str();
   }
@@ -194,19 +195,21 @@ LammpsA lammps_tensor(const LammpsOutput& o, const std::string& scheme, double h
 int main(int argc, char** argv) {
   CLI::App app{"LAMMPS's strain probes vs ours vs our direct static solve, on one frictionless packing at mu = 1"};
   std::string checkpoint, markdown, lammps, workdir, inputs = GRANSTIFF_SOURCE_DIR "/bench/lammps";
-  int repeats = 3, threads = 1, long_relax = 20000;
+  int repeats = 3, threads = 1, long_relax = 5000;
   double zeta = 0, h = 1e-6;
-  bool no_lammps = false;
+  bool no_lammps = false, main_rows = false;
   app.add_option("checkpoint", checkpoint, "a frictionless state (no tangential forces)")->required();
   app.add_option("--repeats", repeats, "timed runs per row (median); the long LAMMPS row runs once");
   app.add_option("--markdown", markdown);
   app.add_option("--lammps", lammps, "LAMMPS binary (default: lmp, lmp_serial, lmp_mpi on PATH)");
   app.add_option("--workdir", workdir, "LAMMPS data file, inputs' logs (default: a new temp folder)");
   app.add_option("--lammps-inputs", inputs);
-  app.add_option("--zeta", zeta, "LAMMPS relaxation: fix viscous rate gamma/m, 1/s (default 0.1/dt, the best of the scan in bench/README.md)");
+  app.add_option("--zeta", zeta, "LAMMPS relaxation: fix viscous rate gamma/m, 1/s (default 0.3/dt, the best of the scan in bench/README.md)");
   app.add_option("--strain", h, "probe strain h (both codes)");
   app.add_option("--long-relax", long_relax, "relaxing steps of the converged LAMMPS row (0: skip it)");
   app.add_flag("--no-lammps", no_lammps);
+  app.add_flag("--main-rows", main_rows, "LAMMPS: only central 500+1000 and 500+250, one-sided 500+500 and the "
+                                          "converged row of pair granular (for large N)");
   app.add_option("--threads", threads, "OpenMP threads for ours (LAMMPS: 1 rank)");
   CLI11_PARSE(app, argc, argv);
   omp_set_num_threads(threads);
@@ -233,7 +236,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   const double dt = st.time_step;  // our stiffness step (safety * sqrt(m / k_max)); FIRE may grow it
-  if (zeta <= 0) zeta = 0.1 / dt;
+  if (zeta <= 0) zeta = 0.3 / dt;
   const Vector6 sigma_ours = dem::voigt_of(engine.stress());
   const double p_ours = -engine.stress().trace() / 3;
   const dem::Material& mat = scene.material;
@@ -282,14 +285,17 @@ int main(int argc, char** argv) {
     bool zero_probe = true;  // central: the drift cancels in the difference anyway
   };
   for (const OurSetting os : {OurSetting{false, 1e-7}, OurSetting{false, 1e-8}, OurSetting{true, 1e-7},
-                              OurSetting{true, 1e-8}, OurSetting{true, 1e-7, false}, OurSetting{true, 1e-8, false}}) {
+                              OurSetting{true, 1e-8}, OurSetting{true, 1e-7, false}, OurSetting{true, 1e-8, false},
+                              OurSetting{true, 1e-10, false}}) {
+    const bool converged_row = os.tol < 1e-9;  // the reference of the "vs own converged" column
     Row row{"granstiff",
             !os.central ? "DEM probes, one-sided + zero probe (7)"
                         : os.zero_probe ? "DEM probes, central ±h (12 + 2 zero probes)" : "DEM probes, central ±h (12)",
             "", {}, NAN, 0, "", "", false, Matrix6::Zero()};
     std::vector<double> errs;
     std::int64_t steps = 0;
-    for (int r = 0; r < repeats; ++r) {
+    Matrix6 A_last = Matrix6::Zero();
+    for (int r = 0; r < (converged_row ? 1 : repeats); ++r) {
       dem::ProbeSettings s;
       s.strain = h;
       s.tolerance = os.tol;
@@ -317,7 +323,11 @@ int main(int argc, char** argv) {
       }
       row.seconds.push_back(since(t0));
       errs.push_back(error_of(A));
+      A_last = A;
     }
+    row.law = "ours";
+    row.reference = converged_row;
+    row.A = A_last;
     char b[160];
     std::snprintf(b, sizeof b, "h %.0e, 100 straining steps, relaxed (FIRE) to UFR %.0e: %lld steps in all", h, os.tol,
                   static_cast<long long>(steps));
@@ -353,23 +363,31 @@ int main(int argc, char** argv) {
       return l;
     };
     std::vector<LammpsSetting> settings = {
-        S("granular", "velocity", "central", 500, 1000),  S("granular", "velocity", "central", 500, 500),
-        S("granular", "velocity", "central", 500, 250),   S("granular", "velocity", "central", 200, 500),
-        S("granular", "velocity", "central", 100, 500),   S("granular", "velocity", "onesided", 500, 1000),
-        S("granular", "velocity", "onesided", 500, 500),  S("hertzhistory", "velocity", "central", 500, 1000),
+        S("granular", "velocity", "central", 500, 1000), S("granular", "velocity", "central", 500, 500),
+        S("granular", "velocity", "central", 500, 250),  S("granular", "velocity", "central", 500, 100),
+        S("granular", "velocity", "central", 200, 250),  S("granular", "velocity", "central", 100, 250),
+        S("granular", "velocity", "central", 100, 100),  S("granular", "velocity", "onesided", 500, 500),
+        S("granular", "velocity", "onesided", 500, 250), S("granular", "velocity", "onesided", 100, 250),
+        S("hertzhistory", "velocity", "central", 500, 500),
     };
-    settings.push_back(S("granular", "velocity", "central", 250, 500));
-    settings.back().dt_factor = 2;
-    settings.push_back(S("granular", "remap", "central", 500, 1000, 1));
-    // the damping: the main row's setting at other zeta (the time is the main row's)
-    for (double f : {0.1, 0.3, 3.0}) {
-      settings.push_back(S("granular", "velocity", "central", 500, 1000, 1));
-      settings.back().zeta_factor = f;
+    if (main_rows)
+      settings = {S("granular", "velocity", "central", 500, 1000), S("granular", "velocity", "central", 500, 250),
+                  S("granular", "velocity", "central", 100, 250), S("granular", "velocity", "onesided", 500, 250)};
+    else {
+      settings.push_back(S("granular", "velocity", "central", 250, 500, 1));  // ours FIRE lengthens dt up to 2.5x
+      settings.back().dt_factor = 2;
+      settings.push_back(S("granular", "remap", "central", 500, 1000, 1));
+      // the damping: the first row's setting at other zeta (the time is the first row's)
+      for (double f : {1.0 / 30, 0.1, 1.0 / 3, 3.0}) {
+        settings.push_back(S("granular", "velocity", "central", 500, 1000, 1));
+        settings.back().zeta_factor = f;
+      }
     }
     // converged LAMMPS, per law: what its contact law gives against our A_ref (lever arms, see
     // the README), and the reference of the "vs LAMMPS converged" column
     if (long_relax > 0)
       for (const char* law : {"granular", "hertzhistory"}) {
+        if (main_rows && std::string(law) != "granular") continue;
         settings.push_back(S(law, "velocity", "central", 500, long_relax, 1));
         settings.back().reference = true;
       }
@@ -403,7 +421,8 @@ int main(int argc, char** argv) {
         LammpsOutput o = parse_probe_log(log);
         if (status != 0 || !o.ok) {
           std::fprintf(stderr, "LAMMPS failed (status %d): %s\n  %s\n", status, o.error.c_str(), cmd.str().c_str());
-          return 3;
+          row.note = "failed: " + o.error;
+          break;
         }
         o.wall_seconds = wall;
         last = lammps_tensor(o, ls.scheme, h);
@@ -424,13 +443,16 @@ int main(int argc, char** argv) {
           say(s);
         }
       }
+      if (errs.empty()) {
+        rows.push_back(row);
+        continue;
+      }
       row.error = errs.back();
       row.error_spread = *std::max_element(errs.begin(), errs.end()) - *std::min_element(errs.begin(), errs.end());
       row.law = ls.law;
       row.reference = ls.reference;
       row.A = last.A;
-      if (ls.drive == "velocity" && ls.law == "granular" && ls.nrelax == 1000 && ls.scheme == "central" &&
-          ls.nstrain == 500) {
+      if (&ls == &settings.front()) {
         char s[200];
         std::snprintf(s, sizeof s, "the simple shear's spin correction (W sigma0 - sigma0 W) changes that row's error by %.1e",
                       error_of(last.A_no_spin_correction) - error_of(last.A));
@@ -450,8 +472,10 @@ int main(int argc, char** argv) {
   std::ostringstream md;
   for (const auto& l : header) md << "- " << l << '\n';
   md << "- times: ours wall (" << threads << " thread), LAMMPS the sum of its Loop time lines (1 rank); median of "
-     << repeats << " (min..max); error ‖A − A_ref‖/‖A_ref‖ over the 81 components (spread over the repeats)\n\n";
-  md << "| code | method | setting | s (median) | min..max | error | error × s | vs LAMMPS converged | note |\n"
+     << repeats << " (min..max); error ‖A − A_ref‖/‖A_ref‖ over the 81 components (spread over the repeats); "
+        "vs own converged: ‖A − A_conv‖/‖A_ref‖ with A_conv the same code's (and law's) converged row at the same h, "
+        "i.e. the probes' own convergence, without the difference between the contact laws\n\n";
+  md << "| code | method | setting | s (median) | min..max | error | error × s | vs own converged | note |\n"
         "|---|---|---|---:|---|---:|---:|---:|---|\n";
   for (const Row& r : rows) {
     std::string vs_conv = "–";
@@ -459,6 +483,10 @@ int main(int argc, char** argv) {
       if (!r.law.empty() && c.reference && c.law == r.law && &c != &r)
         vs_conv = fmt(stiff::frobenius_norm(r.A - c.A) / ref_norm, "%.1e");
     if (r.reference) vs_conv = "(itself)";
+    if (r.seconds.empty()) {
+      md << "| " << r.code << " | " << r.method << " | " << r.setting << " | – | – | – | – | – | " << r.note << " |\n";
+      continue;
+    }
     const double med = median(r.seconds);
     const auto mm = std::minmax_element(r.seconds.begin(), r.seconds.end());
     md << "| " << r.code << " | " << r.method << " | " << r.setting << " | " << fmt(med, "%.2f") << " | "
