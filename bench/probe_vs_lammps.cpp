@@ -204,7 +204,7 @@ int main(int argc, char** argv) {
   app.add_option("--lammps", lammps, "LAMMPS binary (default: lmp, lmp_serial, lmp_mpi on PATH)");
   app.add_option("--workdir", workdir, "LAMMPS data file, inputs' logs (default: a new temp folder)");
   app.add_option("--lammps-inputs", inputs);
-  app.add_option("--zeta", zeta, "LAMMPS relaxation: fix viscous rate gamma/m, 1/s (default 0.3/dt, the best of the scan in bench/README.md)");
+  app.add_option("--zeta", zeta, "LAMMPS relaxation: fix viscous rate gamma/m, 1/s (default 0.9/dt, the best of the scan in bench/README.md)");
   app.add_option("--strain", h, "probe strain h (both codes)");
   app.add_option("--long-relax", long_relax, "relaxing steps of the converged LAMMPS row (0: skip it)");
   app.add_flag("--no-lammps", no_lammps);
@@ -236,7 +236,7 @@ int main(int argc, char** argv) {
       return 2;
     }
   const double dt = st.time_step;  // our stiffness step (safety * sqrt(m / k_max)); FIRE may grow it
-  if (zeta <= 0) zeta = 0.3 / dt;
+  if (zeta <= 0) zeta = 0.9 / dt;
   const Vector6 sigma_ours = dem::voigt_of(engine.stress());
   const double p_ours = -engine.stress().trace() / 3;
   const dem::Material& mat = scene.material;
@@ -378,7 +378,7 @@ int main(int argc, char** argv) {
       settings.back().dt_factor = 2;
       settings.push_back(S("granular", "remap", "central", 500, 1000, 1));
       // the damping: the first row's setting at other zeta (the time is the first row's)
-      for (double f : {1.0 / 30, 0.1, 1.0 / 3, 3.0}) {
+      for (double f : {1.0 / 90, 1.0 / 30, 1.0 / 9, 1.0 / 3, 5.0 / 3}) {
         settings.push_back(S("granular", "velocity", "central", 500, 1000, 1));
         settings.back().zeta_factor = f;
       }
