@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 #include <stdexcept>
 
@@ -478,7 +479,16 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
       std::vector<ContactState> base_states;  // the slip states `base` factorises
       int max_gmres = 0, iterations = 1, gmres_iterations = 0, factorisations = 0;
       bool entered = false, active = false, settled = false;
+      std::size_t fewest = SIZE_MAX;  // violators: the fewest seen
+      int stalled = 0;                // rounds since they last became fewer
     };
+    // A column whose violators have not become fewer for `stall_rounds` rounds has stopped getting
+    // anywhere: flipping every violator cycled at sheared 10,000-sphere star points (the same
+    // thousands of contacts flipping back and forth, all six columns unsettled after 30 solves, 578 s
+    // at gamma/Phi0 = 0.5), and flipping one at a time (Murty's rule, tried) was slower still without
+    // settling. Such a column stops there, unsettled: its A is the last solve's, and the report says
+    // so (converged false, its violator counts, a warning).
+    constexpr int stall_rounds = 3;
     double per_iteration = 0;  // seconds of one GMRES iteration, timed on the first factors used
     auto caps = [&](const SolverReport& factorised, const Factor& f, const System& sys) {
       if (!(per_iteration > 0)) per_iteration = iteration_seconds(f, sys);
@@ -498,9 +508,14 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
     }
     while (true) {
       std::vector<int> ms;
-      for (int m = 0; m < 6; ++m)
-        if (runs[m].active && runs[m].iterations >= opt.max_active_set_iterations) runs[m].active = false;
-        else if (runs[m].active) ms.push_back(m);
+      for (int m = 0; m < 6; ++m) {
+        ColumnRun& run = runs[m];
+        if (!run.active) continue;
+        if (run.violators.size() < run.fewest) run.fewest = run.violators.size(), run.stalled = 0;
+        else ++run.stalled;
+        if (run.iterations >= opt.max_active_set_iterations || run.stalled >= stall_rounds) run.active = false;
+        else ms.push_back(m);
+      }
       if (ms.empty()) break;
       std::array<System, 6> col_sys;
       std::array<ColumnsSolved, 6> again;
@@ -579,7 +594,11 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
       R.consistency[m].converged = run.settled;
       if (!run.settled)
         R.warnings.push_back("active set of strain column " + std::to_string(m) + " did not settle in " +
-                             std::to_string(run.iterations) + " solves");
+                             std::to_string(run.iterations) + " solves" +
+                             (run.stalled >= stall_rounds
+                                  ? ": its " + std::to_string(run.violators.size()) + " violators were not fewer for " +
+                                        std::to_string(stall_rounds) + " rounds (the iteration cycles)"
+                                  : std::string()));
     }
   }
 

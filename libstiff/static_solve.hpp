@@ -27,6 +27,8 @@ struct SolveOptions {
   bool consistent = false;  // active-set iteration per strain column (sliding only)
   Backend backend = Backend::automatic;
   IterativeOptions iterative;  // tolerance, cap and preconditioner of the iterative backends
+  // Solves per column at most (a column also stops, unsettled, after 3 rounds whose violators were
+  // not fewer than before: static_solve.cpp).
   int max_active_set_iterations = 30;
   // --consistent: re-solve a column by GMRES on the previous factors (false: factorise anew each
   // time, the slower reference the benchmark compares with).
