@@ -246,9 +246,10 @@ constexpr int resolve_min_iterations = 20, resolve_max_iterations = 1000;
 constexpr int resolve_restart = 100;
 
 // Seconds of one GMRES iteration of one column on these factors when the columns re-solve in
-// lockstep: a sixth of one six-column block solve, and a product with K, timed once. A lone column
-// pays more (the factors stream from memory once per solve: one right-hand side costs ~2.7x its
-// share of six, MUMPS at 10,000 spheres), but then its attempt has twice the break-even count.
+// lockstep: a sixth of one six-column block solve with a product with K, timed once, and a fifth
+// more for the Gram-Schmidt work. A lone column pays more (the factors stream from memory once per
+// solve: one right-hand side costs ~2.7x its share of six, MUMPS at 10,000 spheres); measured at 10k
+// star 3, this estimate gave 4 factorisations and 143 s, the lone-column one 9 and 174 s.
 double iteration_seconds(const Factor& f, const System& sys) {
   const auto t0 = Clock::now();
   const Eigen::MatrixXd z = f.solve_block(sys.L_scaled);
