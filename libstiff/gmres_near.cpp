@@ -7,18 +7,15 @@
 // Why on the right: GMRES then minimises the true residual ||b - K x||, so the stopping test is on
 // the quantity asked for (Eigen's left-preconditioned GMRES stopped on ||M^-1 r||, up to 100x
 // below it, and had to be restarted to a tighter inner tolerance).
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
 #include "libstiff/solvers.hpp"
+#include "libstiff/stopwatch.hpp"
 
 namespace stiff {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // One system's Arnoldi basis V, preconditioned basis Z = M^-1 V, Hessenberg H (kept triangular by
 // Givens rotations as it grows) and the rotated right-hand side g of the small least-squares problem.

@@ -3,19 +3,16 @@
 // The achieved residual is measured afresh after the iteration, not taken from the recurrence.
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/LU>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <unsupported/Eigen/IterativeSolvers>
 
 #include "libstiff/solvers.hpp"
+#include "libstiff/stopwatch.hpp"
 
 namespace stiff {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Block Jacobi: the inverse of each diagonal block of K (a particle's translations and rotations
 // together), applied block by block. Blocks are set with set_blocks before compute; without, 3x3.

@@ -3,7 +3,6 @@
 // (10,000 spheres: 13 s against 27 s, 0.23 s against 1.7 s for six columns; bench/README.md): K's
 // pattern is symmetric and MUMPS eliminates on that pattern's tree, where UMFPACK's fronts grow
 // with its unsymmetric pivoting (1.7e8 factor entries against 1.2e8).
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -12,14 +11,12 @@
 #include <dmumps_c.h>
 
 #include "libstiff/cholmod_view.hpp"
+#include "libstiff/stopwatch.hpp"
 #include "libstiff/solvers.hpp"
 
 namespace stiff {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // MUMPS's control arrays are 1-based in its documentation.
 int& icntl(DMUMPS_STRUC_C& id, int k) { return id.icntl[k - 1]; }

@@ -1,6 +1,5 @@
 #include "libstiff/solvers.hpp"
 
-#include <chrono>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -13,15 +12,11 @@ extern "C" {
 }
 
 #include "libstiff/cholmod_view.hpp"
+#include "libstiff/stopwatch.hpp"
 
 namespace stiff {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 std::string cholmod_ordering(int o) {
   switch (o) {

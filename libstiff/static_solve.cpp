@@ -1,6 +1,5 @@
 #include "libstiff/static_solve.hpp"
 
-#include <chrono>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -10,15 +9,13 @@
 
 #include "libstiff/assembly.hpp"
 #include "libstiff/rattlers.hpp"
+#include "libstiff/stopwatch.hpp"
 #include "libstiff/tensor.hpp"
 #include "libstiff/voigt.hpp"
 
 namespace stiff {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Below this the backend's reciprocal condition estimate means "numerically singular".
 constexpr double singular_rcond = 1e-13;
