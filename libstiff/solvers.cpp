@@ -59,29 +59,15 @@ std::string umfpack_ordering(double o) {
 // Backward error above which a column solved without refinement is refined.
 constexpr double refine_above = 1e-13;
 
-Solution solve_umfpack(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const Factor>* keep) {
+// The LU backends (UMFPACK, MUMPS): all columns in one solve, then iterative refinement of the
+// columns that need it, one at a time (refinement costs about three solves, and MUMPS refines a
+// single right-hand side).
+template <class LU>
+Solution solve_lu(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const Factor>* keep) {
   Solution out;
-  auto lu = std::make_shared<const LuFactor>(K, out.report);
-  out.x.resize(B.rows(), B.cols());
-  const auto t0 = Clock::now();
-  for (int k = 0; k < B.cols(); ++k) {
-    const Eigen::VectorXd b = B.col(k);
-    Eigen::VectorXd x = lu->solve(b);
-    // No refinement unless the column needs it: refinement costs three times the solve.
-    if (!out.report.failed && !(backward_error(K, x, b) <= refine_above)) x = lu->solve(b, true);
-    out.x.col(k) = x;
-  }
-  out.report.solve_seconds = seconds_since(t0);
-  if (keep) *keep = std::move(lu);
-  return out;
-}
-
-Solution solve_mumps(const SparseMatrix& K, const Eigen::MatrixXd& B, std::shared_ptr<const Factor>* keep) {
-  Solution out;
-  auto lu = std::make_shared<const MumpsFactor>(K, out.report);
+  auto lu = std::make_shared<const LU>(K, out.report);
   const auto t0 = Clock::now();
   out.x = lu->solve_all(B, false);
-  // Refined one column at a time (MUMPS refines a single right-hand side), and only where needed.
   for (int k = 0; k < B.cols(); ++k)
     if (!out.report.failed && !(backward_error(K, out.x.col(k), B.col(k)) <= refine_above))
       out.x.col(k) = lu->solve_all(B.col(k), true);
@@ -228,14 +214,15 @@ LuFactor::~LuFactor() {
   if (numeric_) umfpack_di_free_numeric(&numeric_);
 }
 
-Eigen::VectorXd LuFactor::solve(const Eigen::VectorXd& b, bool refine) const {
+Eigen::MatrixXd LuFactor::solve_all(const Eigen::MatrixXd& B, bool refine) const {
   double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
   umfpack_di_defaults(control);
   control[UMFPACK_IRSTEP] = refine ? 2 : 0;  // 2 is UMFPACK's default
-  Eigen::VectorXd x(b.size());
-  umfpack_di_solve(UMFPACK_A, K_.outerIndexPtr(), K_.innerIndexPtr(), K_.valuePtr(), x.data(), b.data(), numeric_,
-                   control, info);
-  return x;
+  Eigen::MatrixXd X(B.rows(), B.cols());
+  for (Eigen::Index k = 0; k < B.cols(); ++k)  // UMFPACK solves one right-hand side at a time
+    umfpack_di_solve(UMFPACK_A, K_.outerIndexPtr(), K_.innerIndexPtr(), K_.valuePtr(), X.col(k).data(),
+                     B.col(k).data(), numeric_, control, info);
+  return X;
 }
 
 Backend parse_backend(const std::string& name) {
@@ -328,8 +315,8 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
   Solution s;
   switch (backend) {
     case Backend::cholmod: s = solve_cholmod(K, B, keep); break;
-    case Backend::mumps: s = solve_mumps(K, B, keep); break;
-    case Backend::umfpack: s = solve_umfpack(K, B, keep); break;
+    case Backend::mumps: s = solve_lu<MumpsFactor>(K, B, keep); break;
+    case Backend::umfpack: s = solve_lu<LuFactor>(K, B, keep); break;
     case Backend::cg:
     case Backend::bicgstab:
     case Backend::gmres: s = solve_iterative(K, B, backend, iterative); break;

@@ -94,9 +94,9 @@ class LuFactor : public Factor {
   ~LuFactor() override;
   LuFactor(const LuFactor&) = delete;
   LuFactor& operator=(const LuFactor&) = delete;
-  Eigen::VectorXd solve(const Eigen::VectorXd& b) const override { return solve(b, false); }
-  // `refine`: UMFPACK's iterative refinement (two steps) against K.
-  Eigen::VectorXd solve(const Eigen::VectorXd& b, bool refine) const;
+  Eigen::VectorXd solve(const Eigen::VectorXd& b) const override { return solve_all(b, false); }
+  // Each column; `refine`: UMFPACK's iterative refinement (two steps) against K.
+  Eigen::MatrixXd solve_all(const Eigen::MatrixXd& B, bool refine) const;
   int rows() const override { return static_cast<int>(K_.rows()); }
 
  private:
