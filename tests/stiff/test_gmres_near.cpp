@@ -4,6 +4,7 @@
 // true residual, and a system given too few iterations must say it did not converge.
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <random>
 
 #include "libstiff/solvers.hpp"
@@ -48,13 +49,21 @@ SparseMatrix changed(const SparseMatrix& K, int rank, std::mt19937_64& rng) {
   return out;
 }
 
+// The base matrix of a test and its MUMPS factors.
+struct Base {
+  SparseMatrix K;
+  stiff::SolverReport report;
+  std::unique_ptr<stiff::MumpsFactor> factor;
+  Base(int n, std::mt19937_64& rng) : K(chain(n, rng)), factor(std::make_unique<stiff::MumpsFactor>(K, report)) {}
+};
+
 TEST(GmresNear, LowRankChangesConvergeWithinRankPlusOneAndMatchDirect) {
   std::mt19937_64 rng(7);
   const int n = 400;
-  const SparseMatrix K0 = chain(n, rng);
-  stiff::SolverReport base_report;
-  const stiff::MumpsFactor base(K0, base_report);
-  ASSERT_FALSE(base_report.failed);
+  const Base b0(n, rng);
+  ASSERT_FALSE(b0.report.failed);
+  const SparseMatrix& K0 = b0.K;
+  const stiff::MumpsFactor& base = *b0.factor;
   const std::vector<int> ranks = {0, 1, 4, 12};
   std::vector<SparseMatrix> Ks;
   for (int r : ranks) Ks.push_back(changed(K0, r, rng));
@@ -78,10 +87,10 @@ TEST(GmresNear, LowRankChangesConvergeWithinRankPlusOneAndMatchDirect) {
 TEST(GmresNear, TooFewIterationsIsReportedNotConverged) {
   std::mt19937_64 rng(8);
   const int n = 300;
-  const SparseMatrix K0 = chain(n, rng);
-  stiff::SolverReport report;
-  const stiff::MumpsFactor base(K0, report);
-  const SparseMatrix K = changed(K0, 30, rng);
+  const Base b0(n, rng);
+  ASSERT_FALSE(b0.report.failed);
+  const stiff::MumpsFactor& base = *b0.factor;
+  const SparseMatrix K = changed(b0.K, 30, rng);
   // Restart 5 and a cap of 8: GMRES(5) cannot resolve a rank-30 change in 8 iterations.
   const auto out = stiff::solve_near({{&K, Eigen::VectorXd::Ones(n), Eigen::VectorXd::Zero(n), 8}}, base, 1e-12, 5);
   EXPECT_FALSE(out[0].report.converged);
