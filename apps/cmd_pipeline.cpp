@@ -37,15 +37,26 @@ struct PipelineArgs {
   double cap_tolerance = 1e-3;
   double sliding_tolerance = 0;
   std::vector<double> compare_tolerances;  // none by default: each costs as much as the sliding case
+  std::string consistent = "auto";         // auto | on | off: the sliding_loading_consistent case
 };
 
-// Default number of seeds per embedded scene: 2, the fewest that give a scatter. The time goals
-// (<= 15 min default, <= 2 min --quick on the 2-core machine) are not met for the default: the
-// active-set iteration refactorises K per column and iteration (~13 factorisations per sliding
-// case); --quick with 2 seeds takes about 2.5 min (README "The main job").
+// Default number of seeds per embedded scene: 2, the fewest that give a scatter.
 constexpr int default_seeds_reference = 2;
 constexpr int default_seeds_quick = 2;
 constexpr int default_seeds_other = 1;
+
+// --consistent auto: the active-set iteration runs for scenes of at most this many particles. At
+// 1,000 spheres it costs 0.3-9 s per star point (30 s of the quick run's 50); at 10,000 it cost
+// 37-196 s per star point (3-15 factorisations' worth; at sheared states every column cycled
+// unsettled), ~28 of the default run's ~33 minutes against its 15-minute goal, so there it is
+// opt-in (README "The main job").
+constexpr std::int64_t consistent_auto_max_particles = 2000;
+
+bool consistent_case(const std::string& mode, std::int64_t n_particles) {
+  if (mode == "on") return true;
+  if (mode == "off") return false;
+  return n_particles <= consistent_auto_max_particles;
+}
 
 std::string read_text(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -183,6 +194,7 @@ void run(const PipelineArgs& a) {
   settings.cap_tolerance = a.cap_tolerance;
   settings.compare_tolerances = a.compare_tolerances;
   settings.sliding_iterative_tolerance = a.sliding_tolerance;
+  settings.consistent = consistent_case(a.consistent, base.count);
   settings.probes = a.probes;
   const auto cases = pipeline::case_list(settings);
 
@@ -203,6 +215,8 @@ void run(const PipelineArgs& a) {
                    {"cap_tolerance", a.cap_tolerance},
                    {"sliding_iterative_tolerance", a.sliding_tolerance},
                    {"compare_tolerances", a.compare_tolerances},
+                   {"consistent", {{"mode", a.consistent}, {"runs", settings.consistent},
+                                   {"auto_max_particles", consistent_auto_max_particles}}},
                    {"probes", a.probes},
                    {"seeds", json::array()}};
   json case_names = json::array();
@@ -286,8 +300,9 @@ void register_pipeline(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "pipeline",
       "Simulate a scene for one or more seeds (or reuse DIR's current checkpoints), analyse every star point "
-      "(static solves: frozen = mu 1 with prestress terms on and off, sliding loading and unloading with the "
-      "active-set iteration, sliding loading at other cap tolerances; DEM probes with --probes), collect "
+      "(static solves: frozen = mu 1 with prestress terms on and off, sliding loading with the contacts at the cap "
+      "kept sliding and (--consistent) with the active-set iteration, sliding unloading, sliding loading at other "
+      "cap tolerances; DEM probes with --probes), collect "
       "DIR/results.csv and DIR/results.h5 and write DIR/report.md with its figures. Without SCENE: the embedded "
       "reference study (10,000 spheres); --quick: the embedded quick scene (1,000). docs/cli.md.");
   auto a = std::make_shared<PipelineArgs>();
@@ -311,6 +326,13 @@ void register_pipeline(CLI::App& app) {
   cmd->add_option("--compare-tolerances", a->compare_tolerances,
                   "Extra sliding-loading solves at these cap tolerances, comma-separated (0: the DEM's flags only; default none)")
       ->delimiter(',');
+  cmd->add_option("--consistent", a->consistent,
+                  "Also solve sliding loading with the active-set iteration per strain column "
+                  "(case sliding_loading_consistent): on, off, or auto = on for scenes of at most " +
+                      std::to_string(consistent_auto_max_particles) +
+                      " particles (default auto: on for --quick, off for the reference study, where it costs "
+                      "minutes per star point)")
+      ->check(CLI::IsMember({"auto", "on", "off"}));
   cmd->add_flag("--fresh", a->fresh, "Simulate anew into a DIR that holds another scene's run");
   cmd->add_flag("--report-only", a->report_only, "Only rewrite report.md and the figures from DIR's results");
   cmd->add_flag("--no-report", a->no_report, "Stop after results.csv / results.h5 (no Python)");

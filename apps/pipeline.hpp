@@ -32,6 +32,8 @@ struct CaseSettings {
   // plateau (gamma/Phi0 = 2, hundreds of sliding contacts) K is nearly singular and BiCGSTAB ran
   // to its iteration cap in every active-set solve: > 150 s against UMFPACK's ~40 s.
   double sliding_iterative_tolerance = 0;
+  // Also solve sliding loading with the active-set iteration (case sliding_loading_consistent).
+  bool consistent = false;
   bool probes = false;
   double probe_strain = 1e-6;
   double probe_tolerance = 1e-7;

@@ -1,7 +1,8 @@
 // The analyses `granstiff pipeline` runs at each star point: static solves of the checkpoint's
-// contact network (frozen with and without the prestress terms, sliding loading and unloading
-// with the active-set iteration, sliding loading at other cap tolerances) and, optionally, the
-// DEM probes (mu = 1 and the checkpoint's mu, loading).
+// contact network (frozen with and without the prestress terms, sliding loading with the contacts
+// at the cap kept sliding and, optionally, with the active-set iteration, sliding unloading,
+// sliding loading at other cap tolerances) and, optionally, the DEM probes (mu = 1 and the
+// checkpoint's mu, loading).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -52,13 +53,19 @@ std::vector<CaseSpec> case_list(const CaseSettings& s) {
   // compare with it, docs/probes.md); off is the classical symmetric-K estimate, for the defect.
   cases.push_back(static_case("frozen", "frozen", "loading", true, false, 0));
   cases.push_back(static_case("frozen_geometric_off", "frozen", "loading", false, false, 0));
-  cases.push_back(static_case("sliding_loading", "sliding", "loading", true, true, s.cap_tolerance));
+  // Loading as the reference study defines it: every contact at the cap keeps sliding, in every
+  // strain column (one factorisation). The active-set iteration makes each column the one-sided
+  // tangent of its own increment; it costs 3-15 factorisations' worth at 10,000 spheres, so it is a
+  // case of its own (cmd_pipeline.cpp decides when it runs).
+  cases.push_back(static_case("sliding_loading", "sliding", "loading", true, false, s.cap_tolerance));
+  if (s.consistent)
+    cases.push_back(static_case("sliding_loading_consistent", "sliding", "loading", true, true, s.cap_tolerance));
   // Unloading: the contacts at the cap stick (one factorisation); its consistency counts say how
   // many of them would slide under the unloading increment (n_start_sliding in the report).
   cases.push_back(static_case("sliding_unloading", "sliding", "unloading", true, false, s.cap_tolerance));
   for (double tol : s.compare_tolerances)
     if (tol != s.cap_tolerance)
-      cases.push_back(static_case("sliding_loading_" + tolerance_name(tol), "sliding", "loading", true, true, tol));
+      cases.push_back(static_case("sliding_loading_" + tolerance_name(tol), "sliding", "loading", true, false, tol));
   for (CaseSpec& c : cases)
     if (c.contacts == "sliding") c.iterative_tolerance = s.sliding_iterative_tolerance;
   if (s.probes) {

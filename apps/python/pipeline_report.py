@@ -20,12 +20,15 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 CONSTANTS = ["A1111", "A3333", "A1122", "A1133", "A3311", "A2323", "A1212"]
-MAIN_CASES = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_unloading"]
+MAIN_CASES = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_loading_consistent", "sliding_unloading"]
 CASE_TEXT = {
     "frozen": "frozen (mu = 1, every contact sticks; prestress terms on)",
     "frozen_geometric_off": "frozen, prestress terms off",
-    "sliding_loading": "mu = 0.4 loading (sliding contacts keep sliding, active set iterated)",
-    "sliding_unloading": "mu = 0.4 unloading (contacts at the cap stick; no active-set iteration)",
+    "sliding_loading": "mu of the scene, loading: every contact at the cap keeps sliding, in every strain column "
+                       "(the reference study's loading tangent; one factorisation)",
+    "sliding_loading_consistent": "mu of the scene, loading, active set iterated per strain column (`--consistent`): "
+                                  "each column is the one-sided tangent of its own increment",
+    "sliding_unloading": "mu of the scene, unloading (contacts at the cap stick; no active-set iteration)",
     "probe_mu1_loading": "DEM probes, mu = 1, loading",
     "probe_loading": "DEM probes, mu of the scene, loading",
 }
@@ -33,6 +36,7 @@ STYLE = {
     "frozen": dict(color="tab:blue", marker="o"),
     "frozen_geometric_off": dict(color="tab:cyan", marker="s", ls="--"),
     "sliding_loading": dict(color="tab:red", marker="^"),
+    "sliding_loading_consistent": dict(color="tab:orange", marker="D", ls="-."),
     "sliding_unloading": dict(color="tab:green", marker="v"),
     "probe_mu1_loading": dict(color="navy", marker="x", ls=":"),
     "probe_loading": dict(color="darkred", marker="+", ls=":"),
@@ -128,7 +132,8 @@ def plot_constants(rows, cases, stars, gphi, path):
 
 def plot_a1133_a3311(rows, stars, gphi, path):
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for case, ls in (("sliding_loading", "-"), ("frozen", "--"), ("sliding_unloading", ":")):
+    for case, ls in (("sliding_loading", "-"), ("sliding_loading_consistent", "-."), ("frozen", "--"),
+                     ("sliding_unloading", ":")):
         for name, mk in (("A1133", "o"), ("A3311", "s")):
             x, y, e = [], [], []
             for s in stars:
@@ -197,7 +202,7 @@ def tolerance_cases(rows, run):
     """(tolerance, case name) of the sliding-loading solves, in increasing tolerance (0 = flags)."""
     out = {}
     for c in run["cases"]:
-        if c["contacts"] == "sliding" and c["direction"] == "loading":
+        if c["contacts"] == "sliding" and c["direction"] == "loading" and not c.get("consistent"):
             out[c["cap_tolerance"]] = c["name"]
     return sorted(out.items())
 
@@ -270,8 +275,20 @@ def claim_sections(rows, run, stars, gphi):
             + " (the TI distance, the part of A that is not transversely isotropic at all, is the finite-size "
               "anisotropy of one packing).")
     lines.append("")
-    # 2. mu = 0.4 loading: A1133 != A3311 beyond the scatter.
-    lines.append("### μ = 0.4, loading (sliding): A1133 ≠ A3311 beyond the scatter?")
+    # 2. mu = 0.4 loading: A1133 != A3311 beyond the scatter (kept sliding; then iterated, if run).
+    mu = run.get("friction", 0.4)
+    for case, what in (("sliding_loading", "contacts at the cap kept sliding"),
+                       ("sliding_loading_consistent", "active set iterated per column")):
+        if any(r["case"] == case for r in rows):
+            lines += loading_claim(rows, case, what, mu, K, stars, gphi)
+    lines.append("")
+    return lines
+
+
+def loading_claim(rows, case, what, mu, K, stars, gphi):
+    """Claim 2 for one sliding-loading case: A1133 - A3311 per packing against the scatter."""
+    lines = []
+    lines.append(f"### μ = {mu:g}, loading ({what}, `{case}`): A1133 ≠ A3311 beyond the scatter?")
     lines.append("")
     lines.append(f"d = A1133 − A3311 is formed per packing (paired: both come from the same solve), over K = {K} "
                  "packing(s). SD(A1133) is the packing-to-packing standard deviation of A1133 itself — the scatter "
@@ -283,7 +300,7 @@ def claim_sections(rows, run, stars, gphi):
     lines.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     verdicts = []
     for s in stars:
-        g = group(rows, "sliding_loading", s)
+        g = group(rows, case, s)
         if not g:
             continue
         a13 = stats([r["A1133"] for r in g])
@@ -317,7 +334,7 @@ def claim_sections(rows, run, stars, gphi):
             f"**Result.** At {len(signif)} of the {len(sheared)} sheared star points (γ > 0) the mean of "
             f"A1133 − A3311 is significantly non-zero at 95% over {K} packings, and at {len(beyond)} of them it "
             f"exceeds the packing-to-packing SD of A1133 as well. "
-            + ("This agrees with the reference study's claim (A1133 ≠ A3311 in loading with μ = 0.4)."
+            + (f"This agrees with the reference study's claim (A1133 ≠ A3311 in loading with μ = {mu:g})."
                if len(beyond) == len(sheared) else
                "The reference study claims A1133 ≠ A3311 beyond the scatter at every sheared state; this run "
                "supports it only where the table says so, and does not elsewhere.")
@@ -366,6 +383,15 @@ def tolerance_table(rows, run, stars, gphi):
             cells.append(f"{n:.0f}, {d:+.2e}, {a33 / 1e9:.4g} GPa{'' if conv else ' (active set not converged)'}")
         lines.append(f"| {s} | {gphi[s]:.3g} | " + " | ".join(cells) + " |")
     return lines
+
+
+def consistent_text(run):
+    c = run.get("consistent")
+    if not c:
+        return "not recorded"
+    why = {"on": "`--consistent on`", "off": "`--consistent off`"}.get(
+        c["mode"], f"`--consistent auto`: on for scenes of at most {c['auto_max_particles']:,} particles")
+    return ("run" if c["runs"] else "not run") + f" ({why})"
 
 
 def timing_lines(rows, run):
@@ -429,6 +455,7 @@ def main():
           f"| software | granstiff {run['version']} (version+git hash) |",
           f"| sliding contacts | flagged by the DEM, or with abs(f_T) ≥ (1 − {run['cap_tolerance']:g}) μ f_N "
           f"(cap tolerance; section \"Sliding contacts\") |",
+          f"| active-set iteration (`sliding_loading_consistent`) | {consistent_text(run)} |",
           f"| threads | {run['threads']} |", "",
           "Conventions: SI, tension positive; p = −tr σ/3; γ = −(ε33 − (ε11+ε22)/2)/2 from the isotropic state; "
           "A_ijkl with dσ_ij = A_ijkl dε_kl; axis 3 is the symmetry axis. The constants are those of the closest "
@@ -457,11 +484,12 @@ def main():
           "The DEM flags a contact sliding when its trial tangential force exceeded μ f_N in the last step. After "
           "the relaxation at a star point that flag is noisy: a contact that slid along the path and relaxed to "
           "just below the cap is flagged sticking, though any further loading makes it slide again at once. The "
-          "sliding cases therefore also treat as sliding every contact with |f_T| ≥ (1 − tol) μ f_N. In every "
-          "sliding case the active set is then iterated per strain column (`--consistent`), so a contact assumed "
-          "sliding whose plastic multiplier comes out negative is made to stick, and a contact of the set assumed "
-          "sticking that would slide is made to slide; contacts outside the set (below the tolerance) are never "
-          "considered. The table shows how the sliding-loading answer depends on the tolerance (mean over seeds; "
+          "sliding cases therefore also treat as sliding every contact with |f_T| ≥ (1 − tol) μ f_N. In "
+          "`sliding_loading` every contact of that set keeps sliding in every strain column, as the reference study "
+          "defines loading; in `sliding_loading_consistent` (when run) the active set is iterated per column, so a "
+          "contact assumed sliding whose plastic multiplier comes out negative is made to stick, and a contact of "
+          "the set assumed sticking that would slide is made to slide; contacts outside the set (below the "
+          "tolerance) are never considered. The table shows how the sliding-loading answer depends on the tolerance (mean over seeds; "
           "d = A1133 − A3311):", ""]
     L += tolerance_table(rows, run, stars, gphi) + ["", "![cap tolerance](figures/cap_tolerance.png)", ""]
     L += ["## Accuracy against time (one star point)", "",

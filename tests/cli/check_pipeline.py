@@ -3,7 +3,8 @@
 
 usage: check_pipeline.py GRANSTIFF TINY_TRIAXIAL_SCENE OTHER_SCENE SCRATCH_DIR
 - two seeds: results.csv has 2 x 3 x (cases) rows and the documented columns; results.h5 holds the same
-  table and every tensor; report.md names every star point and states the two claims;
+  table and every tensor; report.md names every star point and states the two claims (loading: for the
+  contacts at the cap kept sliding and, as --consistent auto runs it at this size, with the active set iterated);
 - a second run reuses the checkpoints (log line; the star checkpoints are not rewritten);
 - bad input (missing scene, scene without a triaxial stage, --out a file, DIR of another scene) is a
   one-line error and a non-zero exit.
@@ -35,7 +36,8 @@ def run(*args, ok=True):
 p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0,1e-2")
 assert p.stdout.count(": simulating") == 2, p.stdout
 stars, seeds = 3, [5, 6]
-cases = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_unloading",
+# 250 spheres: --consistent auto runs the active-set iteration as a case of its own.
+cases = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_loading_consistent", "sliding_unloading",
          "sliding_loading_flags", "sliding_loading_tol0.01"]
 with open(os.path.join(out, "results.csv"), newline="") as f:
     rows = list(csv.DictReader(f))
@@ -50,6 +52,11 @@ for r in rows:
     assert float(r["A3333"]) > 0 and float(r["A1111"]) > 0, r
     if r["case"] == "frozen_geometric_off":
         assert float(r["major_symmetry_defect"]) < 1e-8, r
+    # Only the _consistent case iterates the active set; the others keep their assumed states.
+    assert r["consistent"] in ("0", "1"), r["consistent"]
+    assert (r["consistent"] == "1") == (r["case"] == "sliding_loading_consistent"), (r["case"], r["consistent"])
+    if r["case"].startswith("sliding_loading") and r["case"] != "sliding_loading_consistent":
+        assert int(float(r["solves"])) == 1, r
 with h5py.File(os.path.join(out, "results.h5"), "r") as h:
     assert h["table/case"].shape == (len(rows),)
     assert h["seed-5/star-2/sliding_loading/A_mandel"].shape == (6, 6)
@@ -58,7 +65,9 @@ with h5py.File(os.path.join(out, "results.h5"), "r") as h:
 report = open(os.path.join(out, "report.md")).read()
 for k in range(stars):
     assert f"\n| {k} | " in report, f"star {k} missing from report.md"
-for text in ["μ = 1 (frozen)", "A1133 ≠ A3311", "accuracy hook", "## Timing", "figures/constants.png"]:
+for text in ["μ = 1 (frozen)", "A1133 ≠ A3311", "accuracy hook", "## Timing", "figures/constants.png",
+             "(contacts at the cap kept sliding, `sliding_loading`)",
+             "(active set iterated per column, `sliding_loading_consistent`)"]:
     assert text in report, text
 for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tolerance.png", "path_q.png"]:
     assert os.path.getsize(os.path.join(out, "figures", fig)) > 1000, fig
@@ -66,9 +75,12 @@ for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tole
 # Reuse: the second run does not simulate, and leaves the star checkpoints as they were.
 star = os.path.join(out, "seed-5", "star-2.h5")
 mtime = os.stat(star).st_mtime_ns
-p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0")
+p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0", "--consistent", "off")
 assert p.stdout.count("reusing the checkpoints") == 2 and ": simulating" not in p.stdout, p.stdout
 assert os.stat(star).st_mtime_ns == mtime
+with open(os.path.join(out, "results.csv"), newline="") as f:
+    assert "sliding_loading_consistent" not in {r["case"] for r in csv.DictReader(f)}
+assert "`--consistent off`" in open(os.path.join(out, "report.md")).read()
 p = run(scene, "--out", out, "--report-only")
 assert "report:" in p.stdout
 
@@ -77,6 +89,8 @@ p = run("/nonexistent/scene.toml", "--out", out, ok=False)
 assert "granstiff: error: pipeline: scene /nonexistent/scene.toml: no such file" in p.stderr, p.stderr
 p = run(other_scene, "--out", os.path.join(scratch, "other"), ok=False)
 assert "has no triaxial stage" in p.stderr, p.stderr
+p = run(scene, "--out", out, "--consistent", "sometimes", ok=False)
+assert "--consistent" in p.stderr and "sometimes" in p.stderr, p.stderr
 p = run(scene, "--out", os.path.join(out, "results.csv"), ok=False)
 assert "exists and is not a directory" in p.stderr, p.stderr
 os.makedirs(os.path.join(scratch, "changed", "seed-5"))
