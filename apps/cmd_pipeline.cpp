@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -38,6 +39,8 @@ struct PipelineArgs {
   double sliding_tolerance = 0;
   std::vector<double> compare_tolerances;  // none by default: each costs as much as the sliding case
   std::string consistent = "auto";         // auto | on | off: the sliding_loading_consistent case
+  int accuracy_star = -2;                  // star point of the first seed for the accuracy table (-1: none, -2: auto)
+  bool accuracy_probes = true;
 };
 
 // Default number of seeds per embedded scene: 2, the fewest that give a scatter.
@@ -173,6 +176,13 @@ void run(const PipelineArgs& a) {
                     : a.scene.empty() ? (a.quick ? default_seeds_quick : default_seeds_reference)
                                       : default_seeds_other;
   const int threads = a.threads > 0 ? a.threads : base.threads;
+  // auto: the first sheared star point (A anisotropic), or the only one.
+  const int n_stars = static_cast<int>(tri->star_points.size());
+  const int accuracy_star = a.accuracy_star == -2 ? std::min(1, n_stars - 1) : a.accuracy_star;
+  if (accuracy_star >= n_stars)
+    throw std::runtime_error("pipeline: --accuracy-star " + std::to_string(a.accuracy_star) + ": the scene has " +
+                             std::to_string(tri->star_points.size()) + " star points (0 to " +
+                             std::to_string(tri->star_points.size() - 1) + ")");
   if (threads > 0) omp_set_num_threads(threads);
 
   const fs::path dir(a.out);
@@ -271,7 +281,11 @@ void run(const PipelineArgs& a) {
     double read_total = 0;
     for (std::size_t k = 0; k < tri->star_points.size(); ++k) {
       double read_seconds = 0;
-      auto star_rows = pipeline::run_cases(star_path(sdir, *tri, k).string(), seed, cases, settings, &read_seconds);
+      const std::string star_file = star_path(sdir, *tri, k).string();
+      const bool accuracy_here = i == 0 && static_cast<int>(k) == accuracy_star;
+      stiff::StaticSolveResult frozen;
+      auto star_rows = pipeline::run_cases(star_file, seed, cases, settings, &read_seconds,
+                                           accuracy_here ? &frozen : nullptr);
       read_total += read_seconds;
       std::printf("seed %llu star %zu (gamma/Phi0 = %.3g):", static_cast<unsigned long long>(seed), k,
                   star_rows.front().gamma_over_phi0);
@@ -279,6 +293,21 @@ void run(const PipelineArgs& a) {
       std::printf("\n");
       std::fflush(stdout);
       for (auto& r : star_rows) rows.push_back(std::move(r));
+      if (accuracy_here) {
+        const auto t0 = Clock::now();
+        pipeline::AccuracySettings acc;
+        acc.probes = a.accuracy_probes;
+        const auto table = pipeline::accuracy_study(star_file, frozen, acc);
+        const fs::path csv = dir / "accuracy.csv", tmp = dir / "accuracy.csv.tmp";
+        stiff::write_accuracy_csv(tmp.string(), table);
+        fs::rename(tmp, csv);
+        run_info["accuracy"] = {{"seed", seed}, {"star_index", k}, {"checkpoint", fs::relative(star_file, dir).string()},
+                                {"gamma_over_phi0", star_rows.empty() ? 0.0 : rows.back().gamma_over_phi0},
+                                {"seconds", since(t0)}, {"csv", csv.filename().string()}};
+        std::printf("seed %llu star %zu: accuracy against time, %zu rows in %.1f s: %s\n",
+                    static_cast<unsigned long long>(seed), k, table.size(), since(t0), csv.c_str());
+        std::fflush(stdout);
+      }
     }
     sj["read_seconds"] = read_total;
     sj["analyse_seconds"] = since(t_analyse);
@@ -333,6 +362,12 @@ void register_pipeline(CLI::App& app) {
                       " particles (default auto: on for --quick, off for the reference study, where it costs "
                       "minutes per star point)")
       ->check(CLI::IsMember({"auto", "on", "off"}));
+  cmd->add_option("--accuracy-star", a->accuracy_star,
+                  "Star point (of the first seed) where the report's accuracy-against-time table is measured: "
+                  "affine, direct, BiCGSTAB at 1e-4/1e-7/1e-10, DEM probe sets at mu = 1 (default 1, the first "
+                  "sheared one, or 0 if the scene has only one; -1: none)")
+      ->check(CLI::Range(-1, 1000000));
+  cmd->add_flag("!--no-accuracy-probes", a->accuracy_probes, "Leave the DEM probe rows out of the accuracy table");
   cmd->add_flag("--fresh", a->fresh, "Simulate anew into a DIR that holds another scene's run");
   cmd->add_flag("--report-only", a->report_only, "Only rewrite report.md and the figures from DIR's results");
   cmd->add_flag("--no-report", a->no_report, "Stop after results.csv / results.h5 (no Python)");

@@ -6,6 +6,8 @@
 #include <vector>
 
 #include "libdem/checkpoint.hpp"
+#include "libstiff/accuracy.hpp"
+#include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
 
 namespace granstiff::pipeline {
@@ -41,6 +43,17 @@ struct CaseSettings {
 
 std::vector<CaseSpec> case_list(const CaseSettings& settings);
 
+// The accuracy-against-time table of one star point (pipeline_accuracy.cpp).
+struct AccuracySettings {
+  std::vector<double> iterative_tolerances = {1e-4, 1e-7, 1e-10};  // BiCGSTAB (block Jacobi) rows
+  bool probes = true;                                               // DEM probe rows (mu = 1)
+};
+
+// Rows against `frozen`, the frozen solve (prestress terms on) of the checkpoint at `path`: the
+// affine estimate, the direct solve itself, iterative solves, DEM probe sets.
+std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const stiff::StaticSolveResult& frozen,
+                                               const AccuracySettings& settings);
+
 // One row of results.csv.
 struct CaseResult {
   std::uint64_t seed = 0;
@@ -61,10 +74,11 @@ struct CaseResult {
   double t_assembly = 0, t_factorisation = 0, t_solves = 0;  // static: phases (ordering included in factorisation)
 };
 
-// All cases of one star point checkpoint.
+// All cases of one star point checkpoint; `frozen` (if given) receives the frozen solve with the
+// prestress terms on.
 std::vector<CaseResult> run_cases(const std::string& checkpoint_path, std::uint64_t seed,
                                   const std::vector<CaseSpec>& cases, const CaseSettings& settings,
-                                  double* read_seconds);
+                                  double* read_seconds, stiff::StaticSolveResult* frozen = nullptr);
 
 // results.csv / results.h5 (tables documented in docs/cli.md "pipeline").
 void write_results_csv(const std::string& path, const std::vector<CaseResult>& rows);

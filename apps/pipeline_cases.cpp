@@ -84,7 +84,7 @@ std::vector<CaseSpec> case_list(const CaseSettings& s) {
 }
 
 std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, const std::vector<CaseSpec>& cases,
-                                  const CaseSettings& settings, double* read_seconds) {
+                                  const CaseSettings& settings, double* read_seconds, stiff::StaticSolveResult* frozen) {
   const auto t_read = Clock::now();
   const dem::Checkpoint cp = dem::read_checkpoint(path);
   if (!cp.meta.star_point)
@@ -193,6 +193,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
     row.tensor = stiff::tensor_report_json(row.A);
     rows.push_back(std::move(row));
   }
+  if (frozen && sticking) *frozen = std::move(*sticking);
   return rows;
 }
 

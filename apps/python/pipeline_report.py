@@ -385,6 +385,43 @@ def tolerance_table(rows, run, stars, gphi):
     return lines
 
 
+def accuracy_lines(out_dir, run, fig_dir):
+    """The pipeline's own accuracy table (DIR/accuracy.csv) as Markdown, with its figure."""
+    info = run.get("accuracy")
+    path = os.path.join(out_dir, "accuracy.csv")
+    if not info or not os.path.exists(path):
+        return ["Not measured in this run (`--accuracy-star -1`).", ""]
+    try:
+        with open(path, newline="") as f:
+            rows = [dict(r, seconds=float(r["seconds"]), error=float(r["error"]),
+                         symmetry_defect=float(r["symmetry_defect"])) for r in csv.DictReader(f)]
+    except (OSError, KeyError, ValueError) as e:
+        fail(f"{path}: {e}")
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    floor = 1e-16  # the reference itself has error 0: drawn at the floor
+    for m in dict.fromkeys(r["method"] for r in rows):
+        pts = [(r["seconds"], max(r["error"], floor)) for r in rows if r["method"] == m]
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o", ms=6, label=m)
+    ax.set_xlabel("wall time (s)")
+    ax.set_ylabel("‖A − A_ref‖ / ‖A_ref‖")
+    ax.set_title(f"seed {info['seed']}, star {info['star_index']} (γ/Φ0 = {info['gamma_over_phi0']:.3g}), μ = 1")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(fig_dir, "accuracy.png"), dpi=80)
+    plt.close(fig)
+    lines = [f"At star point {info['star_index']} of seed {info['seed']} (`{info['checkpoint']}`, "
+             f"γ/Φ0 = {info['gamma_over_phi0']:.3g}), every contact sticking (μ = 1, prestress terms on): each way "
+             "granstiff has to get A, as its error against the direct solve and the wall time it took in this run "
+             f"(the table took {info['seconds']:.0f} s; `DIR/accuracy.csv`).", "",
+             "| method | setting | wall (s) | ‖A − A_ref‖/‖A_ref‖ | symmetry defect | note |",
+             "| --- | --- | ---: | ---: | ---: | --- |"]
+    for r in rows:
+        lines.append(f"| {r['method']} | {r['setting']} | {r['seconds']:.2f} | {r['error']:.1e} | "
+                     f"{r['symmetry_defect']:.1e} | {r['note']} |")
+    return lines + ["", "![accuracy against time](figures/accuracy.png)", ""]
+
+
 def consistent_text(run):
     c = run.get("consistent")
     if not c:
@@ -492,17 +529,16 @@ def main():
           "tolerance) are never considered. The table shows how the sliding-loading answer depends on the tolerance (mean over seeds; "
           "d = A1133 − A3311):", ""]
     L += tolerance_table(rows, run, stars, gphi) + ["", "![cap tolerance](figures/cap_tolerance.png)", ""]
-    L += ["## Accuracy against time (one star point)", "",
-          "<!-- accuracy hook: the contents of DIR/accuracy.md are included here when the file exists -->"]
+    L += ["## Accuracy against time (one star point)", ""]
+    L += accuracy_lines(out_dir, run, fig_dir)
+    L += ["<!-- accuracy hook: the contents of DIR/accuracy.md are included here when the file exists -->"]
     acc = os.path.join(out_dir, "accuracy.md")
     if os.path.exists(acc):
         with open(acc) as f:
             L += ["", f.read().rstrip(), ""]
     else:
-        L += ["", "Not measured in this run. `bench/accuracy.sh CHECKPOINT DIR` measures it on one star point "
-              "(e.g. `bench/accuracy.sh DIR/seed-<s>/star-1.h5 DIR`): the affine estimate, the direct and the "
-              "iterative static solves at tolerances 1e-2 to 1e-10, and DEM probe sets at several strain sizes and "
-              "relaxation tolerances, as one table and one figure in `DIR/accuracy.md`; then "
+        L += ["", "A fuller grid (more tolerances and preconditioners, probe sizes 1e-5 to 1e-7): "
+              "`bench/accuracy.sh DIR/seed-<s>/star-<k>.h5 DIR`, which writes `DIR/accuracy.md`; then "
               "`granstiff pipeline [SCENE] --out DIR --report-only` rewrites this report with it (nothing is "
               "re-simulated or re-solved).", ""]
     L += ["## Timing", ""] + timing_lines(rows, run) + [""]

@@ -69,7 +69,24 @@ for text in ["μ = 1 (frozen)", "A1133 ≠ A3311", "accuracy hook", "## Timing",
              "(contacts at the cap kept sliding, `sliding_loading`)",
              "(active set iterated per column, `sliding_loading_consistent`)"]:
     assert text in report, text
-for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tolerance.png", "path_q.png"]:
+# The accuracy-against-time table of star 1 (first seed): errors against the frozen direct solve.
+with open(os.path.join(out, "accuracy.csv"), newline="") as f:
+    acc = list(csv.DictReader(f))
+methods = [r["method"] for r in acc]
+assert methods[:2] == ["affine (Voigt)", "direct"] and methods.count("bicgstab") == 3, methods
+assert sum(m.startswith("DEM probes") for m in methods) == 3, methods
+err = {(r["method"], r["setting"]): float(r["error"]) for r in acc}
+assert err[("direct", "mumps")] == 0, err
+it = [float(r["error"]) for r in acc if r["method"] == "bicgstab"]  # tolerances 1e-4, 1e-7, 1e-10
+assert it[2] < 1e-8 and it[2] < it[0], it
+assert err[("affine (Voigt)", "no solve")] > 10 * it[0], err  # the fluctuations matter
+for r in acc:
+    if r["method"].startswith("DEM probes"):
+        assert 0 < float(r["error"]) < 0.05 and "NOT CONVERGED" not in r["note"], r
+    assert float(r["seconds"]) >= 0, r
+assert "seed 5 (`seed-5/star-1.h5`" in report and "figures/accuracy.png" in report, "accuracy section"
+for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tolerance.png", "path_q.png",
+            "accuracy.png"]:
     assert os.path.getsize(os.path.join(out, "figures", fig)) > 1000, fig
 
 # Reuse: the second run does not simulate, and leaves the star checkpoints as they were.
