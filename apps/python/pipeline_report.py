@@ -448,6 +448,10 @@ def timing_lines(rows, run):
                      f"{sum(r['wall_time'] for r in g):.1f} | {sum(r['t_assembly'] for r in g):.2f} | "
                      f"{sum(r['t_factorisation'] for r in g):.2f} | {sum(r['t_solves'] for r in g):.2f} | "
                      f"{int(sum(r['solves'] for r in g))} |")
+    if run.get("accuracy"):
+        a = run["accuracy"]
+        lines += ["", f"Accuracy-against-time table (seed {a['seed']}, star {a['star_index']}): {a['seconds']:.1f} s, "
+                  "included in that seed's analysis."]
     lines += ["", f"Pipeline before the report: {run['total_seconds_before_report']:.1f} s wall "
               f"({run['threads']} threads)."]
     return lines
