@@ -287,8 +287,8 @@ void run(const PipelineArgs& a) {
       auto star_rows = pipeline::run_cases(star_file, seed, cases, settings, &read_seconds,
                                            accuracy_here ? &frozen : nullptr);
       read_total += read_seconds;
-      std::printf("seed %llu star %zu (gamma/Phi0 = %.3g):", static_cast<unsigned long long>(seed), k,
-                  star_rows.front().gamma_over_phi0);
+      const double gamma_over_phi0 = star_rows.front().gamma_over_phi0;
+      std::printf("seed %llu star %zu (gamma/Phi0 = %.3g):", static_cast<unsigned long long>(seed), k, gamma_over_phi0);
       for (const auto& r : star_rows) std::printf(" %s %.2fs", r.spec.name.c_str(), r.seconds);
       std::printf("\n");
       std::fflush(stdout);
@@ -302,7 +302,7 @@ void run(const PipelineArgs& a) {
         stiff::write_accuracy_csv(tmp.string(), table);
         fs::rename(tmp, csv);
         run_info["accuracy"] = {{"seed", seed}, {"star_index", k}, {"checkpoint", fs::relative(star_file, dir).string()},
-                                {"gamma_over_phi0", star_rows.empty() ? 0.0 : rows.back().gamma_over_phi0},
+                                {"gamma_over_phi0", gamma_over_phi0},
                                 {"seconds", since(t0)}, {"csv", csv.filename().string()}};
         std::printf("seed %llu star %zu: accuracy against time, %zu rows in %.1f s: %s\n",
                     static_cast<unsigned long long>(seed), k, table.size(), since(t0), csv.c_str());
