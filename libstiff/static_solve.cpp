@@ -242,26 +242,23 @@ constexpr double resolve_tolerance = 1e-12;
 constexpr int resolve_min_iterations = 20, resolve_max_iterations = 1000;
 constexpr int resolve_restart = 100;
 
-// Seconds of one GMRES iteration of one column on these factors when the columns re-solve in
-// lockstep: a sixth of one six-column block solve with a product with K, timed once, and a fifth
-// more for the Gram-Schmidt work. A lone column pays more (the factors stream from memory once per
-// solve: one right-hand side costs ~2.7x its share of six, MUMPS at 10,000 spheres); measured at 10k
-// star 3, this estimate gave 4 factorisations and 143 s, the lone-column one 9 and 174 s.
-double iteration_seconds(const Factor& f, const System& sys) {
-  const auto t0 = Clock::now();
-  const Eigen::MatrixXd z = f.solve_block(sys.L_scaled);
-  const Eigen::VectorXd w = sys.K_solve * z.col(0);
-  volatile double used = w[0];  // the product is part of what is timed
-  (void)used;
-  return seconds_since(t0) / static_cast<double>(std::max<Eigen::Index>(z.cols(), 1)) * 1.2;
-}
+// What a factorisation costs in GMRES iterations on its factors. From work counts, not timings, so
+// that a network takes the same path (the same factorisations and iterations) on every run and
+// under any load: the factorisation's flops over those of one iteration of one column when the
+// columns re-solve in lockstep, i.e. the solve's flops on the factors (2 per entry of L and U; 4
+// per entry of a Cholesky factor, used twice) and a fifth more for the product with K and the
+// Gram-Schmidt work, weighted by how much slower a block solve runs per flop (it streams the
+// factors from memory; the factorisation is dense BLAS-3). That ratio, measured with MUMPS at
+// 10,000 spheres (star 3: 3.7e11 flops factorised in 12.9 s; six columns solved on 1.2e8 entries in
+// 0.29 s): 2.9e10 / 5.0e9 flop/s = 5.8. The timed estimate it replaces gave the same count there
+// (222) and one that varied with the load elsewhere (test LibdemPackings.ContactsAtTheCoulombLimit).
+constexpr double block_solve_slowdown = 5.8;
 
-// What a factorisation costs in GMRES iterations on its factors.
-int break_even_iterations(const SolverReport& factorised, double seconds_per_iteration) {
-  const double factorisation = factorised.analyse_seconds + factorised.factorise_seconds;
-  if (!(seconds_per_iteration > 0)) return resolve_max_iterations;
-  return std::clamp(static_cast<int>(factorisation / seconds_per_iteration), resolve_min_iterations,
-                    resolve_max_iterations);
+int break_even_iterations(const SolverReport& factorised) {
+  const double per_entry = factorised.backend == "cholmod" ? 4.0 : 2.0;
+  const double iteration = 1.2 * block_solve_slowdown * per_entry * factorised.factor_nonzeros;
+  if (!(factorised.flops > 0) || !(iteration > 0)) return resolve_max_iterations;  // no counts: let GMRES run
+  return std::clamp(static_cast<int>(factorised.flops / iteration), resolve_min_iterations, resolve_max_iterations);
 }
 
 // Column ms[k] of *systems[k] by GMRES on the factors of a nearby system, from guesses[k] (scaled
@@ -487,11 +484,6 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
     // settling. Such a column stops there, unsettled: its A is the last solve's, and the report says
     // so (converged false, its violator counts, a warning).
     constexpr int stall_rounds = 3;
-    double per_iteration = 0;  // seconds of one GMRES iteration, timed on the first factors used
-    auto caps = [&](const SolverReport& factorised, const Factor& f, const System& sys) {
-      if (!(per_iteration > 0)) per_iteration = iteration_seconds(f, sys);
-      return break_even_iterations(factorised, per_iteration);
-    };
     std::array<ColumnRun, 6> runs;
     for (int m = 0; m < 6; ++m) {
       ColumnRun& run = runs[m];
@@ -529,7 +521,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         col_sys[m] = prepare_system(net, dofs, rattlers, run.states, opt, R.timings);
         std::size_t changed = 0;
         for (std::size_t c = 0; c < run.states.size(); ++c) changed += run.states[c] != run.base_states[c];
-        if (run.base && run.max_gmres == 0) run.max_gmres = caps(solved.report, *run.base, col_sys[m]);
+        if (run.base && run.max_gmres == 0) run.max_gmres = break_even_iterations(solved.report);
         if (run.base && static_cast<int>(changed) <= 2 * run.max_gmres) by_factor.emplace_back(run.base.get(), m);
       }
       // One lockstep GMRES per shared factor.
@@ -558,7 +550,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
         if (!resolved[m]) {
           again[m] = solve_columns(col_sys[m], dofs, opt, R.timings, keep_factors ? &run.base : nullptr);
           if (run.base) {
-            run.max_gmres = caps(again[m].report, *run.base, col_sys[m]);
+            run.max_gmres = break_even_iterations(again[m].report);
             run.base_states = run.states;
           }
           ++run.factorisations;

@@ -436,10 +436,19 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   ASSERT_GT(resolves, 0);
   EXPECT_LT(factorisations, resolves);
   EXPECT_GT(gmres, 0);
-  // Measured 5e-10 to 1.04e-9 (the GMRES path differs with the break-even counts, i.e. with load),
-  // and the same with a 1e-13 GMRES tolerance: the conditioning of this K, not the tolerance. A
-  // wrong active set or re-solve would be off by > 1e-3.
+  // Measured 5e-10 to 1.04e-9 (when the break-even counts were timed, the GMRES path varied with
+  // the load), and the same with a 1e-13 GMRES tolerance: the conditioning of this K, not the
+  // tolerance. A wrong active set or re-solve would be off by > 1e-3.
   EXPECT_LT(rel(rg.A, ref.A), 1e-8);
+  // The break-even counts come from the factorisations' work counts, so a second solve takes the
+  // same path: the same factorisations and GMRES iterations in every column, and the same A.
+  const auto again = solve(net, true, stiff::Backend::automatic, stiff::ContactMode::sliding, true);
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_EQ(again.consistency[m].factorisations, rg.consistency[m].factorisations) << m;
+    EXPECT_EQ(again.consistency[m].gmres_iterations, rg.consistency[m].gmres_iterations) << m;
+    EXPECT_EQ(again.consistency[m].iterations, rg.consistency[m].iterations) << m;
+  }
+  EXPECT_LT(rel(again.A, rg.A), 1e-13);
 
   // Unloading sticks every contact: derived from the frozen solve, it equals its own solve.
   stiff::SolveOptions unload = rg.options;
