@@ -111,7 +111,11 @@ TEST(KillResume, StarPointsBitwiseIdenticalToAnUninterruptedRun) {
     bool finished = run_and_kill({granstiff, "simulate", scene, "--out", killed.string()}, std::chrono::microseconds(when(rng)));
     kills += !finished;
     while (!finished && kills < 8) {
-      finished = run_and_kill({granstiff, "simulate", scene, "--resume", killed.string()}, std::chrono::microseconds(when(rng)));
+      // A kill within the first milliseconds can land before the run directory exists; --resume
+      // then refuses it ("no such run directory"), and the user starts the run again.
+      const bool started = fs::exists(killed);
+      finished = run_and_kill({granstiff, "simulate", scene, started ? "--resume" : "--out", killed.string()},
+                              std::chrono::microseconds(when(rng)));
       kills += !finished;
     }
     if (!finished) ASSERT_EQ(run({granstiff, "simulate", scene, "--resume", killed.string()}), 0) << log_text();
