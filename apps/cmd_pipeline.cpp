@@ -176,13 +176,6 @@ void run(const PipelineArgs& a) {
                     : a.scene.empty() ? (a.quick ? default_seeds_quick : default_seeds_reference)
                                       : default_seeds_other;
   const int threads = a.threads > 0 ? a.threads : base.threads;
-  // auto: the first sheared star point (A anisotropic), or the only one.
-  const int n_stars = static_cast<int>(tri->star_points.size());
-  const int accuracy_star = a.accuracy_star == -2 ? std::min(1, n_stars - 1) : a.accuracy_star;
-  if (accuracy_star >= n_stars)
-    throw std::runtime_error("pipeline: --accuracy-star " + std::to_string(a.accuracy_star) + ": the scene has " +
-                             std::to_string(tri->star_points.size()) + " star points (0 to " +
-                             std::to_string(tri->star_points.size() - 1) + ")");
   if (threads > 0) omp_set_num_threads(threads);
 
   const fs::path dir(a.out);
@@ -199,6 +192,13 @@ void run(const PipelineArgs& a) {
     std::printf("report: %s\n", (dir / "report.md").c_str());
     return;
   }
+
+  // auto: the second star point (the first sheared one in the embedded scenes), or the only one.
+  const int n_stars = static_cast<int>(tri->star_points.size());
+  const int accuracy_star = a.accuracy_star == -2 ? std::min(1, n_stars - 1) : a.accuracy_star;
+  if (accuracy_star >= n_stars)
+    throw std::runtime_error("pipeline: --accuracy-star " + std::to_string(a.accuracy_star) + ": the scene has " +
+                             std::to_string(n_stars) + " star points (0 to " + std::to_string(n_stars - 1) + ")");
 
   pipeline::CaseSettings settings;
   settings.cap_tolerance = a.cap_tolerance;
@@ -237,6 +237,7 @@ void run(const PipelineArgs& a) {
   run_info["cases"] = case_names;
 
   std::vector<pipeline::CaseResult> rows;
+  std::vector<stiff::AccuracyRow> accuracy_table;
   for (int i = 0; i < seeds; ++i) {
     const std::uint64_t seed = base.seed + static_cast<std::uint64_t>(i);
     const std::string seed_text = seed == base.seed ? text : with_seed(text, seed);
@@ -294,18 +295,24 @@ void run(const PipelineArgs& a) {
       std::fflush(stdout);
       for (auto& r : star_rows) rows.push_back(std::move(r));
       if (accuracy_here) {
+        // Optional: a failure here is reported and the run goes on (its results are written at the end).
         const auto t0 = Clock::now();
         pipeline::AccuracySettings acc;
         acc.probes = a.accuracy_probes;
-        const auto table = pipeline::accuracy_study(star_file, frozen, acc);
-        const fs::path csv = dir / "accuracy.csv", tmp = dir / "accuracy.csv.tmp";
-        stiff::write_accuracy_csv(tmp.string(), table);
-        fs::rename(tmp, csv);
-        run_info["accuracy"] = {{"seed", seed}, {"star_index", k}, {"checkpoint", fs::relative(star_file, dir).string()},
-                                {"gamma_over_phi0", gamma_over_phi0},
-                                {"seconds", since(t0)}, {"csv", csv.filename().string()}};
-        std::printf("seed %llu star %zu: accuracy against time, %zu rows in %.1f s: %s\n",
-                    static_cast<unsigned long long>(seed), k, table.size(), since(t0), csv.c_str());
+        json info = {{"seed", seed}, {"star_index", k}, {"checkpoint", fs::relative(star_file, dir).string()},
+                     {"gamma_over_phi0", gamma_over_phi0}, {"csv", "accuracy.csv"}};
+        try {
+          accuracy_table = pipeline::accuracy_study(star_file, frozen, acc);
+        } catch (const std::exception& e) {
+          info["error"] = e.what();
+          std::fprintf(stderr, "granstiff: warning: pipeline: the accuracy table at %s failed: %s\n", star_file.c_str(),
+                       e.what());
+        }
+        const double seconds = since(t0);
+        info["seconds"] = seconds;
+        run_info["accuracy"] = info;
+        std::printf("seed %llu star %zu: accuracy against time, %zu rows in %.1f s\n",
+                    static_cast<unsigned long long>(seed), k, accuracy_table.size(), seconds);
         std::fflush(stdout);
       }
     }
@@ -316,6 +323,15 @@ void run(const PipelineArgs& a) {
   run_info["total_seconds_before_report"] = since(t_start);
   pipeline::write_results_csv((dir / "results.csv").string(), rows);
   pipeline::write_results_h5((dir / "results.h5").string(), rows, run_info);
+  // Written with the other results, so that accuracy.csv always belongs to pipeline.json's run.
+  const fs::path accuracy_csv = dir / "accuracy.csv";
+  if (!accuracy_table.empty()) {
+    const fs::path tmp = accuracy_csv.string() + ".tmp";
+    stiff::write_accuracy_csv(tmp.string(), accuracy_table);
+    fs::rename(tmp, accuracy_csv);
+  } else {
+    fs::remove(accuracy_csv);
+  }
   write_json(dir / "pipeline.json", run_info);
   if (!a.no_report) run_report_script(dir);
   std::printf("results: %s, %s (%zu rows)\n", (dir / "results.csv").c_str(), (dir / "results.h5").c_str(), rows.size());
@@ -364,8 +380,8 @@ void register_pipeline(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "on", "off"}));
   cmd->add_option("--accuracy-star", a->accuracy_star,
                   "Star point (of the first seed) where the report's accuracy-against-time table is measured: "
-                  "affine, direct, BiCGSTAB at 1e-4/1e-7/1e-10, DEM probe sets at mu = 1 (default 1, the first "
-                  "sheared one, or 0 if the scene has only one; -1: none)")
+                  "affine, direct, BiCGSTAB at 1e-4/1e-7/1e-10, DEM probe sets at mu = 1 (default 1, the second "
+                  "star point, or 0 if the scene has only one; -1: none)")
       ->check(CLI::Range(-1, 1000000));
   cmd->add_flag("!--no-accuracy-probes", a->accuracy_probes, "Leave the DEM probe rows out of the accuracy table");
   cmd->add_flag("--fresh", a->fresh, "Simulate anew into a DIR that holds another scene's run");

@@ -54,7 +54,7 @@ std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const st
       stiff::network_from_state(cp.state, dem::HertzMindlin::of(cp.meta.material, cp.state.friction));
   for (double tol : settings.iterative_tolerances) {
     stiff::SolveOptions o = frozen.options;
-    o.backend = stiff::Backend::iterative;
+    o.backend = stiff::Backend::bicgstab;  // whatever K's symmetry, so the rows compare one method
     o.iterative.tolerance = tol;
     const stiff::StaticSolveResult r = stiff::static_solve(net, o);
     char note[160];

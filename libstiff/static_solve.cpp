@@ -242,25 +242,6 @@ constexpr double resolve_tolerance = 1e-12;
 constexpr int resolve_min_iterations = 20, resolve_max_iterations = 1000;
 constexpr int resolve_restart = 100;
 
-// What a factorisation costs in GMRES iterations on its factors. From work counts, not timings, so
-// that a network takes the same path (the same factorisations and iterations) on every run and
-// under any load: the factorisation's flops over those of one iteration of one column when the
-// columns re-solve in lockstep, i.e. the solve's flops on the factors (2 per entry of L and U; 4
-// per entry of a Cholesky factor, used twice) and a fifth more for the product with K and the
-// Gram-Schmidt work, weighted by how much slower a block solve runs per flop (it streams the
-// factors from memory; the factorisation is dense BLAS-3). That ratio, measured with MUMPS at
-// 10,000 spheres (star 3: 3.7e11 flops factorised in 12.9 s; six columns solved on 1.2e8 entries in
-// 0.29 s): 2.9e10 / 5.0e9 flop/s = 5.8. The timed estimate it replaces gave the same count there
-// (222) and one that varied with the load elsewhere (test LibdemPackings.ContactsAtTheCoulombLimit).
-constexpr double block_solve_slowdown = 5.8;
-
-int break_even_iterations(const SolverReport& factorised) {
-  const double per_entry = factorised.backend == "cholmod" ? 4.0 : 2.0;
-  const double iteration = 1.2 * block_solve_slowdown * per_entry * factorised.factor_nonzeros;
-  if (!(factorised.flops > 0) || !(iteration > 0)) return resolve_max_iterations;  // no counts: let GMRES run
-  return std::clamp(static_cast<int>(factorised.flops / iteration), resolve_min_iterations, resolve_max_iterations);
-}
-
 // Column ms[k] of *systems[k] by GMRES on the factors of a nearby system, from guesses[k] (scaled
 // units), all in lockstep. A column that does not converge is returned unconverged with its system
 // left as it was, for a direct solve.
@@ -343,6 +324,25 @@ std::vector<std::uint8_t> cap_candidates(const ContactNetwork& net, const Rattle
 }
 
 }  // namespace
+
+// What a factorisation costs in GMRES iterations on its factors. From work counts, not timings, so
+// that a network takes the same path (the same factorisations and iterations) on every run and
+// under any load: the factorisation's flops over those of one iteration of one column when the
+// columns re-solve in lockstep, i.e. the solve's flops on the factors (2 per entry of L and U; 4
+// per entry of a Cholesky factor, used twice) and a fifth more for the product with K and the
+// Gram-Schmidt work, weighted by how much slower a block solve runs per flop (it streams the
+// factors from memory; the factorisation is dense BLAS-3). That ratio, measured with MUMPS at
+// 10,000 spheres (star 3: 3.7e11 flops factorised in 12.9 s; six columns solved on 1.2e8 entries in
+// 0.29 s): 2.9e10 / 5.0e9 flop/s = 5.8. The timed estimate it replaces gave the same count there
+// (222) and one that varied with the load elsewhere (test LibdemPackings.ContactsAtTheCoulombLimit).
+constexpr double block_solve_slowdown = 5.8;
+
+int break_even_iterations(const SolverReport& factorised) {
+  const double per_entry = factorised.backend == "cholmod" ? 4.0 : 2.0;
+  const double iteration = 1.2 * block_solve_slowdown * per_entry * factorised.factor_nonzeros;
+  if (!(factorised.flops > 0) || !(iteration > 0)) return resolve_max_iterations;  // no counts: let GMRES run
+  return std::clamp(static_cast<int>(factorised.flops / iteration), resolve_min_iterations, resolve_max_iterations);
+}
 
 ContactMode parse_contact_mode(const std::string& s) {
   if (s == "frozen") return ContactMode::frozen;

@@ -87,6 +87,10 @@ struct StaticSolveResult {
 
 StaticSolveResult static_solve(const ContactNetwork& network, const SolveOptions& options);
 
+// --consistent: how many GMRES iterations on a factorisation's factors cost what the factorisation
+// did, from its flops and factor entries (static_solve.cpp says how); 1000 when they are unknown.
+int break_even_iterations(const SolverReport& factorised);
+
 // Sliding unloading (not iterated) keeps every contact sticking, so its K, load and A are those
 // of a solve already done with every contact sticking (frozen, same prestress terms) on the same
 // network: this copies that solve and adds only the consistency counts of the network's contacts

@@ -202,7 +202,7 @@ def tolerance_cases(rows, run):
     """(tolerance, case name) of the sliding-loading solves, in increasing tolerance (0 = flags)."""
     out = {}
     for c in run["cases"]:
-        if c["contacts"] == "sliding" and c["direction"] == "loading" and not c.get("consistent"):
+        if c["contacts"] == "sliding" and c["direction"] == "loading" and c["name"] != "sliding_loading_consistent":
             out[c["cap_tolerance"]] = c["name"]
     return sorted(out.items())
 
@@ -276,13 +276,18 @@ def claim_sections(rows, run, stars, gphi):
               "anisotropy of one packing).")
     lines.append("")
     # 2. mu = 0.4 loading: A1133 != A3311 beyond the scatter (kept sliding; then iterated, if run).
-    mu = run.get("friction", 0.4)
-    for case, what in (("sliding_loading", "contacts at the cap kept sliding"),
-                       ("sliding_loading_consistent", "active set iterated per column")):
+    for case in ("sliding_loading", "sliding_loading_consistent"):
         if any(r["case"] == case for r in rows):
-            lines += loading_claim(rows, case, what, mu, K, stars, gphi)
+            what = ("active set iterated per column" if iterated(run, case) else "contacts at the cap kept sliding")
+            lines += loading_claim(rows, case, what, run["friction"], K, stars, gphi)
     lines.append("")
     return lines
+
+
+def iterated(run, case):
+    """Whether `case` iterated the active set (runs before sliding_loading_consistent existed
+    iterated their sliding_loading)."""
+    return any(c["name"] == case and c.get("consistent") for c in run["cases"])
 
 
 def loading_claim(rows, case, what, mu, K, stars, gphi):
@@ -390,7 +395,8 @@ def accuracy_lines(out_dir, run, fig_dir):
     info = run.get("accuracy")
     path = os.path.join(out_dir, "accuracy.csv")
     if not info or not os.path.exists(path):
-        return ["Not measured in this run (`--accuracy-star -1`).", ""]
+        why = info["error"] if info and info.get("error") else "`--accuracy-star -1`, or a run from before the table"
+        return [f"Not measured in this run ({why}).", ""]
     try:
         with open(path, newline="") as f:
             rows = [dict(r, seconds=float(r["seconds"]), error=float(r["error"]),
@@ -507,6 +513,8 @@ def main():
     for c in run["cases"]:
         txt = CASE_TEXT.get(c["name"], f"{c['contacts']} {c['direction']}, cap tolerance {c['cap_tolerance']:g}"
                             + (" (flags only)" if c["cap_tolerance"] == 0 else ""))
+        if c["name"] == "sliding_loading" and c.get("consistent"):  # a run from before the two cases split
+            txt = CASE_TEXT["sliding_loading_consistent"]
         L.append(f"- `{c['name']}`: {txt}")
     L.append("")
     L += ["## The reference study's claims, checked", ""]

@@ -10,6 +10,7 @@ usage: check_pipeline.py GRANSTIFF TINY_TRIAXIAL_SCENE OTHER_SCENE SCRATCH_DIR
   one-line error and a non-zero exit.
 """
 import csv
+import json
 import os
 import shutil
 import subprocess
@@ -76,7 +77,7 @@ methods = [r["method"] for r in acc]
 assert methods[:2] == ["affine (Voigt)", "direct"] and methods.count("bicgstab") == 3, methods
 assert sum(m.startswith("DEM probes") for m in methods) == 3, methods
 err = {(r["method"], r["setting"]): float(r["error"]) for r in acc}
-assert err[("direct", "mumps")] == 0, err
+assert [float(r["error"]) for r in acc if r["method"] == "direct"] == [0.0], acc
 it = [float(r["error"]) for r in acc if r["method"] == "bicgstab"]  # tolerances 1e-4, 1e-7, 1e-10
 assert it[2] < 1e-8 and it[2] < it[0], it
 assert err[("affine (Voigt)", "no solve")] > 10 * it[0], err  # the fluctuations matter
@@ -92,12 +93,32 @@ for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tole
 # Reuse: the second run does not simulate, and leaves the star checkpoints as they were.
 star = os.path.join(out, "seed-5", "star-2.h5")
 mtime = os.stat(star).st_mtime_ns
-p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0", "--consistent", "off")
+p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0", "--consistent", "off",
+        "--accuracy-star", "-1")
 assert p.stdout.count("reusing the checkpoints") == 2 and ": simulating" not in p.stdout, p.stdout
 assert os.stat(star).st_mtime_ns == mtime
 with open(os.path.join(out, "results.csv"), newline="") as f:
     assert "sliding_loading_consistent" not in {r["case"] for r in csv.DictReader(f)}
-assert "`--consistent off`" in open(os.path.join(out, "report.md")).read()
+report = open(os.path.join(out, "report.md")).read()
+assert "`--consistent off`" in report
+# No accuracy table: no stale accuracy.csv beside this run's pipeline.json, and the report says so.
+assert not os.path.exists(os.path.join(out, "accuracy.csv"))
+assert "Not measured in this run" in report and "figures/accuracy.png" not in report
+
+# A run directory from before the consistent case and the accuracy table existed: its sliding_loading
+# iterated the active set, and --report-only labels it so.
+with open(os.path.join(out, "pipeline.json")) as f:
+    old = json.load(f)
+del old["consistent"]
+for c in old["cases"]:
+    if c["name"].startswith("sliding_loading"):
+        c["consistent"] = True
+with open(os.path.join(out, "pipeline.json"), "w") as f:
+    json.dump(old, f)
+run(scene, "--out", out, "--report-only")
+report = open(os.path.join(out, "report.md")).read()
+assert "(active set iterated per column, `sliding_loading`)" in report, "old run's sliding_loading label"
+assert "| active-set iteration (`sliding_loading_consistent`) | not recorded |" in report
 p = run(scene, "--out", out, "--report-only")
 assert "report:" in p.stdout
 
@@ -108,6 +129,8 @@ p = run(other_scene, "--out", os.path.join(scratch, "other"), ok=False)
 assert "has no triaxial stage" in p.stderr, p.stderr
 p = run(scene, "--out", out, "--consistent", "sometimes", ok=False)
 assert "--consistent" in p.stderr and "sometimes" in p.stderr, p.stderr
+p = run(scene, "--out", out, "--accuracy-star", "3", ok=False)
+assert "--accuracy-star 3: the scene has 3 star points (0 to 2)" in p.stderr, p.stderr
 p = run(scene, "--out", os.path.join(out, "results.csv"), ok=False)
 assert "exists and is not a directory" in p.stderr, p.stderr
 os.makedirs(os.path.join(scratch, "changed", "seed-5"))

@@ -94,6 +94,24 @@ Eigen::Matrix<double, 6, 1> fd_column(const dem::State& base, const dem::HertzMi
   return (stress_at(h) - stress_at(-h)) / (2 * h);
 }
 
+// The consistent iteration's break-even count comes from work counts alone: the MUMPS factors of
+// the 10,000-sphere reference star 3 (3.7e11 flops, 1.2e8 entries) give what timing the solves there
+// gave (222); a Cholesky factor is used twice per solve; no counts, no cap; tiny factors, the floor.
+TEST(StaticSolve, BreakEvenIterationsFromWorkCounts) {
+  stiff::SolverReport r;
+  r.backend = "mumps";
+  r.flops = 3.7e11;
+  r.factor_nonzeros = 1.2e8;
+  EXPECT_NEAR(stiff::break_even_iterations(r), 222, 2);
+  r.backend = "cholmod";
+  EXPECT_NEAR(stiff::break_even_iterations(r), 111, 1);
+  r.flops = 0;
+  EXPECT_EQ(stiff::break_even_iterations(r), 1000);
+  r.flops = 1e6;
+  r.factor_nonzeros = 1e4;
+  EXPECT_EQ(stiff::break_even_iterations(r), 20);
+}
+
 TEST(StaticSolve, TensorIsTheStressResponseOfTheForceRoutine) {
   const auto law = glass(10.0);
   const dem::State s = disordered(law, 23);
