@@ -31,3 +31,7 @@ add_executable(bench_probe_vs_lammps probe_vs_lammps.cpp)
 target_link_libraries(bench_probe_vs_lammps PRIVATE stiff dem CLI11::CLI11)
 target_compile_options(bench_probe_vs_lammps PRIVATE -Wall -Wextra)
 target_compile_definitions(bench_probe_vs_lammps PRIVATE GRANSTIFF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Trace of the force routine's output over a run, and the comparison of two traces (kernel changes).
+add_executable(bench_dem_kernel_trace dem_kernel_trace.cpp)
+target_link_libraries(bench_dem_kernel_trace PRIVATE dem CLI11::CLI11)
+target_compile_options(bench_dem_kernel_trace PRIVATE -Wall -Wextra)

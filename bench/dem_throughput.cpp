@@ -76,6 +76,15 @@ struct Row {
     std::sort(v.begin(), v.end());
     return v.empty() ? NAN : v[v.size() / 2];
   }
+  // CPU time per particle-step (wall time x CPU use): on a loaded machine, where a descheduled
+  // process's wall time counts time it did not run, the steadier figure of the two.
+  double median_cpu_us() const {
+    std::vector<double> v;
+    for (std::size_t r = 0; r < us_per_particle_step.size() && r < cpu_use.size(); ++r)
+      v.push_back(us_per_particle_step[r] * cpu_use[r] / 100.0);
+    std::sort(v.begin(), v.end());
+    return v.empty() ? NAN : v[v.size() / 2];
+  }
   double median_cpu_use() const {
     std::vector<double> v = cpu_use;
     std::sort(v.begin(), v.end());
@@ -346,14 +355,15 @@ void print_text(const Report& rep, std::ostream& o) {
   for (const auto& l : rep.header_lines) o << l << '\n';
   o << '\n';
   const char* head[] = {"code", "model", "par.", "us/particle-step", "(min..max)", "particle-steps/s",
-                        "CPU use", "rebuilds", "p start kPa", "p end kPa", "Z start"};
+                        "CPU use", "CPU us/p-step", "rebuilds", "p start kPa", "p end kPa", "Z start"};
   std::vector<std::vector<std::string>> cells;
   cells.push_back(std::vector<std::string>(std::begin(head), std::end(head)));
   for (const Row& r : rep.rows) {
     auto mm = std::minmax_element(r.us_per_particle_step.begin(), r.us_per_particle_step.end());
     cells.push_back({r.code, r.model, std::to_string(r.parallel) + " " + r.parallel_kind, fmt(r.median(), 4),
                      fmt(*mm.first, 3) + ".." + fmt(*mm.second, 3), fmt_rate(1e6 / r.median()),
-                     fmt(r.median_cpu_use(), 0) + " %", std::to_string(r.rebuilds), fmt(r.p_start / 1e3, 2),
+                     fmt(r.median_cpu_use(), 0) + " %", fmt(r.median_cpu_us(), 4), std::to_string(r.rebuilds),
+                     fmt(r.p_start / 1e3, 2),
                      fmt(r.p_end / 1e3, 2),
                      fmt(r.z_start, 3)});
   }
@@ -378,13 +388,13 @@ void write_markdown(const Report& rep, const std::string& path) {
   o << "# DEM throughput\n\n";
   for (const auto& l : rep.header_lines) o << "- " << l << '\n';
   o << "\n| code | model | threads/ranks | µs per particle-step (median) | min..max | particle-steps/s | "
-       "CPU use | rebuilds | p start (kPa) | p end (kPa) | Z start |\n";
-  o << "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+       "CPU use | CPU µs per particle-step | rebuilds | p start (kPa) | p end (kPa) | Z start |\n";
+  o << "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const Row& r : rep.rows) {
     auto mm = std::minmax_element(r.us_per_particle_step.begin(), r.us_per_particle_step.end());
     o << "| " << r.code << " | " << r.model << " | " << r.parallel << ' ' << r.parallel_kind << " | "
       << fmt(r.median(), 4) << " | " << fmt(*mm.first, 3) << ".." << fmt(*mm.second, 3) << " | "
-      << fmt_rate(1e6 / r.median()) << " | " << fmt(r.median_cpu_use(), 0) << " % | " << r.rebuilds << " | "
+      << fmt_rate(1e6 / r.median()) << " | " << fmt(r.median_cpu_use(), 0) << " % | " << fmt(r.median_cpu_us(), 4) << " | " << r.rebuilds << " | "
       << fmt(r.p_start / 1e3, 2) << " | " << fmt(r.p_end / 1e3, 2) << " | " << fmt(r.z_start, 3) << " |\n";
   }
   o << '\n';
@@ -460,7 +470,8 @@ int main(int argc, char** argv) {
       h << "p start/end: contact-virial pressure at the first and last step (ours: dem::measure; "
            "LAMMPS: compute pressure NULL virial); Z: contacts per particle; rebuilds: neighbour-list "
            "builds in the timed steps; CPU use: CPU time / (wall time x threads or ranks), below 100 % "
-           "when other work shares the cores";
+           "when other work shares the cores; CPU us/p-step: wall time x CPU use, the steadier figure "
+           "on a loaded machine";
       rep.header_lines.push_back(h.str());
     }
 
@@ -549,7 +560,8 @@ int main(int argc, char** argv) {
       if (!ours || !theirs) return;
       std::ostringstream l;
       const double x = theirs->median() / ours->median();
-      l << what << ": LAMMPS / ours = " << fmt(x, 2) << (x >= 1 ? " (ours faster)" : " (LAMMPS faster)");
+      l << what << ": LAMMPS / ours = " << fmt(x, 2) << (x >= 1 ? " (ours faster)" : " (LAMMPS faster)")
+        << "; in CPU time " << fmt(theirs->median_cpu_us() / ours->median_cpu_us(), 2);
       rep.ratio_lines.push_back(l.str());
     };
     for (int t : opt.threads) {
@@ -597,7 +609,8 @@ int main(int argc, char** argv) {
       };
       rep.header_lines.push_back("machine: " + std::to_string(std::max(1u, std::thread::hardware_concurrency())) +
                                  " hardware threads; load average before " + load0 + ", after " + load_average() +
-                                 "; " + env("OMP_WAIT_POLICY") + ", " + env("OMP_PROC_BIND"));
+                                 "; " + env("OMP_WAIT_POLICY") + ", " + env("OMP_PROC_BIND") +
+                                 "; our pair kernel: " + dem::force_kernel_name(dem::force_kernel()));
     }
 
     print_text(rep, std::cout);

@@ -3,6 +3,10 @@ add_library(dem
   cell.cpp
   neighbours.cpp
   forces.cpp
+  pair_sweep_scalar.cpp
+  pair_sweep_avx2.cpp
+  pair_sweep_avx512.cpp
+  pair_gather_avx2.cpp
   observables.cpp
   engine.cpp
   servo.cpp
@@ -26,3 +30,14 @@ target_compile_options(dem PRIVATE -Wall -Wextra)
 # sqrt is correctly rounded either way; without errno to set it is a pure instruction the
 # compiler may share between the Hertz force and the stiffnesses (bit-exact, unlike -ffast-math).
 target_compile_options(dem PRIVATE -fno-math-errno)
+# The pair sweep, once per instruction set; forces.cpp picks one at run time by the CPU's
+# features. No FMA contraction anywhere in them: every kernel then computes bitwise what the
+# scalar one does (the choice of kernel never changes a result).
+set_source_files_properties(pair_sweep_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+# GCC 12 warns "may be used uninitialized" inside its own intrinsics (gathers, sqrt, conversions
+# start from an _mm*_undefined_* source): false positives, silenced for these two files.
+set_source_files_properties(pair_sweep_avx2.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
+set_source_files_properties(pair_gather_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+set_source_files_properties(pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")

@@ -1,15 +1,22 @@
 #include "libdem/forces.hpp"
 
+#include "libdem/pair_sweep.hpp"
 #include "libdem/reduce.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace dem {
 
 namespace {
 
-constexpr std::int64_t gather_chunk = 1024;
+// Particles per chunk of the virial's fixed-order sum.
+constexpr std::int64_t stress_chunk = 1024;
 
 void resize_pair_forces(PairForces& pf, std::size_t n) {
   pf.force.resize(n);
@@ -19,159 +26,141 @@ void resize_pair_forces(PairForces& pf, std::size_t n) {
   pf.distance.resize(n);
 }
 
-// What the kernel needs of one increment, computed once per evaluation. Held by value: each
-// thread takes its own copy, which no store through the pair arrays can alias.
-struct Increment {
-  HertzMindlin law;
-  Mat3 H;                // cell at the end of the increment
-  Mat3 cell_increment;   // dH = H_end - H_start
-  Mat3 dH_Hinv_dt;       // dH H^-1 dt (see pair_force)
-  double dt;
-};
-
-// Raw views of the arrays one sweep reads and writes, taken once per pass. Through the
-// std::vectors of State the compiler would reload every data pointer after each store of a
-// sliding flag (a byte store may alias anything), several loads per array per pair.
-struct PairArrays {
-  const std::int32_t* first;
-  const std::int32_t* second;
-  const Int3* shift;
-  const Vec3* position;
-  const Vec3* velocity;
-  const Vec3* angular_velocity;  // friction only
-  const double* radius;
-  Vec3* force;                   // state.pair_forces
-  Vec3* normal;
-  double* normal_force;
-  double* overlap;
-  double* distance;
-  Vec3* tangential_force;        // state.history (friction only)
-  Vec3* history_normal;
-  std::uint8_t* sliding;
-
-  static PairArrays of(State& s) {
-    Particles& p = s.particles;
-    PairForces& f = s.pair_forces;
-    ContactHistory& h = s.history;
-    return {s.pairs.first.data(),  s.pairs.second.data(),   s.pairs.shift.data(),
-            p.position.data(),     p.velocity.data(),       p.angular_velocity.data(),
-            p.radius.data(),       f.force.data(),          f.normal.data(),
-            f.normal_force.data(), f.overlap.data(),        f.distance.data(),
-            h.tangential_force.data(), h.normal.data(),     h.sliding.data()};
-  }
-};
-
-// The pair's force and what the sweep needs of it beyond the stored arrays.
-struct PairOutcome {
-  Vec3 force;                // F on `second` (-F on `first`)
-  Vec3 moment;               // n x F (friction only; zero if not touching)
-  Vec3 normal;               // n
-  double distance;           // |l|
-  double normal_stiffness;   // K_N (time step)
-  double tangential_stiffness;
-  bool touching;
-};
-
-// One pair over the increment: the contact law, the pair's slot of state.pair_forces and (with
-// friction) of state.history. The arithmetic is that of the contact law, term by term, so the
-// pair forces do not depend on how the pairs are swept.
-template <bool Friction, bool CellMoves>
-inline PairOutcome pair_force(const Increment& inc, std::int64_t k, const PairArrays& a) {
-  const std::int32_t i = a.first[k], j = a.second[k];
-  const Vec3 ds = a.position[j] + a.shift[k].cast<double>() - a.position[i];
-  const Vec3 l = inc.H * ds;
-  const double r = l.norm();
-  const double Ri = a.radius[i], Rj = a.radius[j];
-  const double overlap = Ri + Rj - r;
-  a.distance[k] = r;
-  a.overlap[k] = overlap;
-  if (overlap <= 0.0) {
-    a.force[k].setZero();
-    a.normal[k].setZero();
-    a.normal_force[k] = 0.0;
-    if constexpr (Friction) {
-      a.tangential_force[k].setZero();
-      a.history_normal[k].setZero();
-      a.sliding[k] = 0;
-    }
-    return {Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), r, 0.0, 0.0, false};
-  }
-  const Vec3 n = l / r;
-  const double R_eff = HertzMindlin::effective_radius(Ri, Rj);
-  const double f_N = inc.law.normal_force(overlap, R_eff);
-  const double K_N = inc.law.normal_stiffness(overlap, R_eff);
-  double K_T = 0;
-  a.normal[k] = n;
-  a.normal_force[k] = f_N;
-  Vec3 F = f_N * n;
-  if constexpr (Friction) {
-    K_T = inc.law.tangential_stiffness(overlap, R_eff);
-    const Vec3 v_rel = a.velocity[j] - a.velocity[i];
-    // The branch at the start of the increment is l_old = H_old ds_old with
-    // ds_old = ds_new - dt H^-1 v_rel, so dl = dH ds_old + dt v_rel exactly. A cell held still
-    // (dH exactly zero) adds nothing but the signs of exact zeros: skip the two products.
-    Vec3 dl;
-    if constexpr (CellMoves) dl = inc.cell_increment * ds - inc.dH_Hinv_dt * v_rel + inc.dt * v_rel;
-    else dl = inc.dt * v_rel;
-    const double arm_i = Ri - 0.5 * overlap, arm_j = Rj - 0.5 * overlap;
-    const Vec3& w_i = a.angular_velocity[i];
-    const Vec3& w_j = a.angular_velocity[j];
-    const Vec3 spin = arm_i * w_i + arm_j * w_j;
-    // Displacement of j's contact point relative to i's over the increment.
-    const Vec3 slip = dl - inc.dt * spin.cross(n);
-    const double twist = 0.5 * inc.dt * (w_i + w_j).dot(n);
-    const TangentialHistory old{a.tangential_force[k], a.history_normal[k], a.sliding[k] != 0};
-    bool sliding = false;
-    const Vec3 ft = tangential_update(inc.law, old, n, twist, f_N, K_T, slip, sliding);
-    a.tangential_force[k] = ft;
-    a.history_normal[k] = n;
-    a.sliding[k] = sliding;
-    F += ft;
-  }
-  a.force[k] = F;
-  return {F, Friction ? Vec3(n.cross(F)) : Vec3::Zero(), n, r, K_N, K_T, true};
+// The kernel the pair sweep runs on: the widest instruction set this CPU has, unless a test or
+// a benchmark asked for another (select_force_kernel, or GRANSTIFF_FORCE_KERNEL=scalar|avx2|avx512
+// in the environment). Every kernel gives bitwise the same result (pair_sweep.hpp).
+ForceKernel widest_supported() {
+  if (force_kernel_supported(ForceKernel::avx512)) return ForceKernel::avx512;
+  if (force_kernel_supported(ForceKernel::avx2)) return ForceKernel::avx2;
+  return ForceKernel::scalar;
 }
 
-// Pass 1, over particles: each pair is evaluated once, by its `first` particle, and the
-// Love–Weber virial is summed on the way (each pair once, by its `first`, in adjacency order, in
-// fixed chunks of particles: bitwise independent of the thread count, and the order
-// contact_stress() uses). With pairs grouped by `first` (build_pairs emits them so) the sweep
-// reads and writes the pair arrays in order.
-template <bool Friction, bool CellMoves>
-ForceSummary pair_pass(const Increment& shared_inc, State& state, std::vector<Vec3>& moments) {
-  const PairArrays arrays = PairArrays::of(state);
-  const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
-  const std::int32_t* adjacency = state.pairs.adjacency.data();
-  Vec3* moment = moments.data();
+ForceKernel from_environment() {
+  const char* e = std::getenv("GRANSTIFF_FORCE_KERNEL");
+  if (!e) return widest_supported();
+  for (ForceKernel k : {ForceKernel::scalar, ForceKernel::avx2, ForceKernel::avx512})
+    if (std::strcmp(e, force_kernel_name(k)) == 0) {
+      if (!force_kernel_supported(k))
+        throw std::runtime_error(std::string("GRANSTIFF_FORCE_KERNEL=") + e + ": this CPU lacks it");
+      return k;
+    }
+  throw std::runtime_error(std::string("GRANSTIFF_FORCE_KERNEL=") + e + ": expected scalar, avx2 or avx512");
+}
+
+std::atomic<ForceKernel>& current_kernel() {
+  static std::atomic<ForceKernel> k{from_environment()};
+  return k;
+}
+
+sweep::Kernel kernel_function(ForceKernel k) {
+  switch (k) {
+    case ForceKernel::avx512: return sweep::sweep_avx512;
+    case ForceKernel::avx2: return sweep::sweep_avx2;
+    default: return sweep::sweep_scalar;
+  }
+}
+
+void row_major(const Mat3& m, double* out) {
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) out[3 * a + b] = m(a, b);
+}
+
+sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                         State& s, std::vector<Vec3>& moments) {
+  Particles& p = s.particles;
+  PairForces& f = s.pair_forces;
+  ContactHistory& h = s.history;
+  auto raw = [](auto& v) { return v.empty() ? nullptr : v.data()->data(); };
+  sweep::Input in{};
+  in.first = s.pairs.first.data();
+  in.second = s.pairs.second.data();
+  in.shift = raw(s.pairs.shift);
+  in.position = raw(p.position);
+  in.velocity = raw(p.velocity);
+  in.angular_velocity = raw(p.angular_velocity);
+  in.radius = p.radius.data();
+  in.force = raw(f.force);
+  in.normal = raw(f.normal);
+  in.normal_force = f.normal_force.data();
+  in.overlap = f.overlap.data();
+  in.distance = f.distance.data();
+  in.tangential_force = raw(h.tangential_force);
+  in.history_normal = raw(h.normal);
+  in.sliding = h.sliding.data();
+  in.moment = raw(moments);
+  row_major(s.cell.H, in.H);
+  row_major(cell_increment, in.cell_increment);
+  row_major(cell_increment * s.cell.H.inverse() * dt, in.dH_Hinv_dt);
+  in.dt = dt;
+  // The products the contact law forms, formed the same way (left to right).
+  in.normal_force_factor = (4.0 / 3.0) * law.effective_modulus;
+  in.normal_stiffness_factor = 2.0 * law.effective_modulus;
+  in.tangential_stiffness_factor = 8.0 * law.effective_shear_modulus;
+  in.friction = law.friction;
+  return in;
+}
+
+// The Love–Weber virial in its fixed order: each pair once, by its `first`, in adjacency order,
+// summed per chunk of stress_chunk particles, the chunks in order. contact_stress() and, when
+// the pairs are not grouped by `first`, pair_pass() use it; otherwise the kernels sum in this
+// very order as they go.
+Mat3 virial_in_adjacency_order(const State& state) {
+  const PairList& pairs = state.pairs;
+  const PairForces& pf = state.pair_forces;
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
-  constexpr std::int64_t chunk = gather_chunk;
-  const std::int64_t n_chunks = (n + chunk - 1) / chunk;
+  Mat3 virial = Mat3::Zero();
+  for (std::int64_t c = 0; c * stress_chunk < n; ++c) {
+    Mat3 part = Mat3::Zero();
+    for (std::int64_t a = c * stress_chunk; a < std::min(n, (c + 1) * stress_chunk); ++a)
+      for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
+        const std::int32_t k = pairs.adjacency[e] >> 1;
+        if ((pairs.adjacency[e] & 1) || pf.overlap[k] <= 0.0) continue;
+        part.noalias() += (pf.distance[k] * pf.force[k]) * pf.normal[k].transpose();
+      }
+    virial += part;
+  }
+  return virial;
+}
+
+// Pass 1, over pairs in order. build_pairs emits the pairs grouped by `first` in increasing
+// order, so each particle's pairs as `first` are a range of k in adjacency order, and the pairs
+// of a chunk of stress_chunk particles one range: the kernel's running sum over that range is
+// bitwise the virial_in_adjacency_order() part of the chunk (independent of the thread count
+// and of the kernel). A pair list not so grouped (none is built) has its virial summed after.
+ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                       State& state, std::vector<Vec3>& moments, bool friction) {
+  const sweep::Input in = sweep_input(law, cell_increment, dt, state, moments);
+  const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
+  // Without friction the cell's motion does not enter (no tangential slip).
+  const bool cell_moves = friction && cell_increment != Mat3::Zero();
+  const std::vector<std::int32_t>& first = state.pairs.first;
+  const bool grouped = std::is_sorted(first.begin(), first.end());
+  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
+  const std::int64_t n_chunks = (n + stress_chunk - 1) / stress_chunk;
+  // Chunk c's pairs: those whose `first` is in [c, c + 1) * stress_chunk (not grouped: equal
+  // shares).
+  const std::int64_t n_pairs = static_cast<std::int64_t>(first.size());
+  std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1, n_pairs);
+  bounds[0] = 0;
+  for (std::int64_t c = 1; c < n_chunks; ++c)
+    bounds[static_cast<std::size_t>(c)] =
+        grouped ? std::lower_bound(first.begin(), first.end(), c * stress_chunk) - first.begin()
+                : c * n_pairs / n_chunks;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
   double kn_max = 0, kt_max = 0;
-#pragma omp parallel reduction(max : kn_max, kt_max) if (n > parallel_threshold)
-  {
-    const Increment inc = shared_inc;
-    const PairArrays a = arrays;
-#pragma omp for schedule(static)
-    for (std::int64_t c = 0; c < n_chunks; ++c) {
-      Mat3 virial = Mat3::Zero();
-      const std::int64_t end = std::min(n, (c + 1) * chunk);
-      for (std::int64_t i = c * chunk; i < end; ++i)
-        for (std::int32_t e = adjacency_offset[i]; e < adjacency_offset[i + 1]; ++e) {
-          if (adjacency[e] & 1) continue;  // `i` is second: evaluated by the pair's first
-          const std::int32_t k = adjacency[e] >> 1;
-          const PairOutcome o = pair_force<Friction, CellMoves>(inc, k, a);
-          if constexpr (Friction) moment[k] = o.moment;
-          if (!o.touching) continue;
-          kn_max = std::max(kn_max, o.normal_stiffness);
-          kt_max = std::max(kt_max, o.tangential_stiffness);
-          virial.noalias() += (o.distance * o.force) * o.normal.transpose();
-        }
-      partial[static_cast<std::size_t>(c)] = virial;
-    }
+#pragma omp parallel for schedule(static) reduction(max : kn_max, kt_max) if (n > parallel_threshold)
+  for (std::int64_t c = 0; c < n_chunks; ++c) {
+    sweep::ChunkResult r;
+    kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
+    for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
+    kn_max = std::max(kn_max, r.max_normal_stiffness);
+    kt_max = std::max(kt_max, r.max_tangential_stiffness);
   }
   Mat3 virial = Mat3::Zero();
-  for (const Mat3& v : partial) virial += v;
+  if (grouped)
+    for (const Mat3& v : partial) virial += v;
+  else
+    virial = virial_in_adjacency_order(state);
   return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume()};
 }
 
@@ -189,6 +178,16 @@ void gather(State& state, const std::vector<Vec3>& moments) {
   Vec3* particle_force = state.particles.force.data();
   Vec3* particle_torque = state.particles.torque.data();
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
+  if (current_kernel().load(std::memory_order_relaxed) != ForceKernel::scalar) {
+    // The same sums on AVX registers (pair_gather_avx2.cpp), in blocks of particles.
+    auto raw = [](auto* v) { return reinterpret_cast<double*>(const_cast<Vec3*>(v)); };  // Vec3: 3 doubles
+    const sweep::GatherInput g{adjacency_offset, adjacency, raw(pair_force), overlap,  raw(moment),
+                               radius,           raw(particle_force),       raw(particle_torque)};
+    constexpr std::int64_t block = 512;
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+    for (std::int64_t b = 0; b < n; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
+    return;
+  }
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::int64_t i = 0; i < n; ++i) {
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
@@ -213,14 +212,9 @@ void gather(State& state, const std::vector<Vec3>& moments) {
 template <bool Friction>
 ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                       State& state, ForceWorkspace& workspace) {
-  const Increment inc{law, state.cell.H, cell_increment, cell_increment * state.cell.H.inverse() * dt, dt};
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
   if constexpr (Friction) workspace.moment.resize(state.pairs.size());
-  // Without friction the cell's motion does not enter (no tangential slip): one kernel.
-  const bool cell_moves = Friction && cell_increment != Mat3::Zero();
-  const ForceSummary s =
-      cell_moves ? pair_pass<Friction, true>(inc, state, workspace.moment)
-                 : pair_pass<Friction, false>(inc, state, workspace.moment);
+  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace.moment, Friction);
   gather<Friction>(state, workspace.moment);
   return s;
 }
@@ -254,24 +248,35 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 }
 
 Mat3 contact_stress(const State& state) {
-  // The same pairs in the same order as gather(), so a restarted engine sees bitwise the stress
-  // the uninterrupted one saw.
-  const PairList& pairs = state.pairs;
-  const PairForces& pf = state.pair_forces;
-  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
-  Mat3 virial = Mat3::Zero();
-  if (pf.overlap.size() != pairs.size()) return virial;  // not evaluated yet
-  for (std::int64_t c = 0; c * gather_chunk < n; ++c) {
-    Mat3 part = Mat3::Zero();
-    for (std::int64_t a = c * gather_chunk; a < std::min(n, (c + 1) * gather_chunk); ++a)
-      for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
-        const std::int32_t k = pairs.adjacency[e] >> 1;
-        if ((pairs.adjacency[e] & 1) || pf.overlap[k] <= 0.0) continue;
-        part.noalias() += (pf.distance[k] * pf.force[k]) * pf.normal[k].transpose();
-      }
-    virial += part;
-  }
+  // The order pair_pass() sums in, so a restarted engine sees bitwise the stress the
+  // uninterrupted one saw.
+  if (state.pair_forces.overlap.size() != state.pairs.size()) return Mat3::Zero();  // not evaluated yet
+  const Mat3 virial = virial_in_adjacency_order(state);
   return -0.5 * (virial + virial.transpose()) / state.cell.volume();
+}
+
+bool force_kernel_supported(ForceKernel k) {
+  switch (k) {
+    case ForceKernel::avx512: return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx2");
+    case ForceKernel::avx2: return __builtin_cpu_supports("avx2");
+    default: return true;
+  }
+}
+
+const char* force_kernel_name(ForceKernel k) {
+  switch (k) {
+    case ForceKernel::avx512: return "avx512";
+    case ForceKernel::avx2: return "avx2";
+    default: return "scalar";
+  }
+}
+
+ForceKernel force_kernel() { return current_kernel().load(); }
+
+void select_force_kernel(ForceKernel k) {
+  if (!force_kernel_supported(k))
+    throw std::runtime_error(std::string("force kernel ") + force_kernel_name(k) + ": this CPU lacks it");
+  current_kernel().store(k);
 }
 
 State apply_increment(const State& state, const HertzMindlin& law, const std::vector<Vec3>& u,

@@ -38,6 +38,16 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state, ForceWorkspace& workspace);
 
+// The instruction set of the pair sweep (libdem/pair_sweep.hpp). By default the widest this CPU
+// has, or GRANSTIFF_FORCE_KERNEL=scalar|avx2|avx512 from the environment. Every kernel computes
+// bitwise the same forces, history and stress; only the speed differs. Not to be changed while
+// a force evaluation runs.
+enum class ForceKernel { scalar, avx2, avx512 };
+bool force_kernel_supported(ForceKernel k);
+const char* force_kernel_name(ForceKernel k);
+ForceKernel force_kernel();
+void select_force_kernel(ForceKernel k);  // throws std::runtime_error if the CPU lacks it
+
 // Love–Weber stress of the last evaluation, summed exactly as evaluate_forces sums it.
 Mat3 contact_stress(const State& state);
 

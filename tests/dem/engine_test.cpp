@@ -41,6 +41,33 @@ TEST(Engine, BitwiseIdenticalWithOneAndTwoThreads) {
   expect_bitwise_equal(one.state(), two.state());
 }
 
+TEST(Engine, EveryForceKernelGivesBitwiseTheSameRun) {
+  // The scalar, AVX2 and AVX-512 pair sweeps (libdem/pair_sweep.hpp) on a compressing,
+  // frictional packing with a moving cell; 401 spheres so that chunks end with a partial pack.
+  const Scene scene = small_scene(401, 1e6, 0.4);
+  const ForceKernel before = force_kernel();
+  std::vector<State> runs;
+  for (ForceKernel k : {ForceKernel::scalar, ForceKernel::avx2, ForceKernel::avx512}) {
+    if (!force_kernel_supported(k)) continue;
+    select_force_kernel(k);
+    Engine e = make_engine(scene, generate_gas(scene));
+    advance(e, scene, 1500);
+    // Spin a few particles fast enough that most of their contacts twist beyond the series'
+    // range (|twist| = dt |w . n| / 2 > 1e-3 per step): those lanes take the cos / sin fix-up.
+    State& s = e.mutable_state();
+    for (std::size_t a = 0; a < s.particles.size(); a += 7)
+      s.particles.angular_velocity[a] = Vec3(0, 0, 2e-2 / s.time_step);
+    advance(e, scene, 20);
+    runs.push_back(e.state());
+    std::printf("  %s: %zu pairs, %lld contacts\n", force_kernel_name(k), runs.back().pairs.size(),
+                static_cast<long long>(measure(runs.back()).n_contacts));
+  }
+  select_force_kernel(before);
+  ASSERT_GE(runs.size(), 1u);
+  ASSERT_GT(measure(runs.front()).n_contacts, 100);
+  for (std::size_t r = 1; r < runs.size(); ++r) expect_bitwise_equal(runs.front(), runs[r]);
+}
+
 TEST(Engine, StepsThenRestartThenStepsEqualsStraightRun) {
   const Scene scene = small_scene(400, 1e6, 0.4);
   Engine straight = make_engine(scene, generate_gas(scene));

@@ -1,0 +1,47 @@
+// The force routine's gather (pair_sweep.hpp) with each particle's force and torque in one AVX
+// register (x, y, z, unused): per pair one masked load, one sign flip and one add for the force,
+// one load, one multiply and one subtract for the torque. The arithmetic is the scalar gather's
+// (forces.cpp), lane by lane, so the result is bitwise the same. Compiled with -mavx2 only
+// (libdem/CMakeLists.txt), called only when the CPU has AVX2.
+#include <immintrin.h>
+
+#include "libdem/pair_sweep.hpp"
+
+namespace dem::sweep {
+
+namespace {
+
+template <bool Friction>
+void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
+  // Lanes x, y, z of a Vec3: never reads the 4th double, which may be past the array's end.
+  // (Made here, not as a global: a global's initialiser would run AVX code on any CPU.)
+  const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+  const __m256d half = _mm256_set1_pd(0.5);
+  for (std::int64_t i = begin; i < end; ++i) {
+    __m256d f = _mm256_setzero_pd(), t = _mm256_setzero_pd();
+    const __m256d R = _mm256_set1_pd(g.radius[i]);
+    for (std::int32_t e = g.adjacency_offset[i]; e < g.adjacency_offset[i + 1]; ++e) {
+      const std::int32_t k = g.adjacency[e] >> 1;
+      // F acts on `second`, -F on `first`: flip the sign bits for `first` (exactly -F), with no
+      // branch on which side the particle is.
+      const long long first_side = static_cast<long long>(~g.adjacency[e] & 1) << 63;
+      const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
+      f = _mm256_add_pd(f, _mm256_xor_pd(_mm256_maskload_pd(g.pair_force + 3 * k, xyz), flip));
+      if constexpr (Friction) {
+        const __m256d arm = _mm256_sub_pd(R, _mm256_mul_pd(half, _mm256_broadcast_sd(g.overlap + k)));
+        t = _mm256_sub_pd(t, _mm256_mul_pd(arm, _mm256_maskload_pd(g.moment + 3 * k, xyz)));
+      }
+    }
+    _mm256_maskstore_pd(g.particle_force + 3 * i, xyz, f);
+    if constexpr (Friction) _mm256_maskstore_pd(g.particle_torque + 3 * i, xyz, t);
+  }
+}
+
+}  // namespace
+
+void gather_avx2(const GatherInput& g, std::int64_t begin, std::int64_t end, bool friction) {
+  if (friction) gather_range<true>(g, begin, end);
+  else gather_range<false>(g, begin, end);
+}
+
+}  // namespace dem::sweep

@@ -1,0 +1,95 @@
+#pragma once
+// The pair sweep of the force routine as plain arrays in, plain arrays out: the interface
+// between forces.cpp (which owns the State, the threads and the reductions) and the kernels
+// compiled once per instruction set (pair_sweep_scalar.cpp, _avx2.cpp, _avx512.cpp), selected at
+// run time by the CPU's features.
+//
+// Deliberately free of Eigen and of the standard library: a TU compiled with -mavx512f must not
+// define any inline function that another TU also defines (the linker keeps one copy, maybe the
+// AVX-512 one, and a CPU without AVX-512 would then fault in, say, an Eigen operator).
+//
+// Every kernel computes the same operations in the same order on each pair (no FMA contraction,
+// IEEE division and square root in every lane), so the scalar, AVX2 and AVX-512 kernels give
+// bitwise the same pair forces, history and virial: which one the CPU selects changes the speed,
+// never the result.
+#include <cstdint>
+
+namespace dem::sweep {
+
+struct Input {
+  // Per pair (k): particles, periodic shift (3 int32 per pair).
+  const std::int32_t* first;
+  const std::int32_t* second;
+  const std::int32_t* shift;
+  // Per particle (3 doubles each, x y z): reduced position, velocity, angular velocity (friction
+  // only), and the radius.
+  const double* position;
+  const double* velocity;
+  const double* angular_velocity;
+  const double* radius;
+  // Per pair outputs: state.pair_forces (3 doubles for vectors) ...
+  double* force;
+  double* normal;
+  double* normal_force;
+  double* overlap;
+  double* distance;
+  // ... and with friction the tangential history (read and advanced) and n x F.
+  double* tangential_force;
+  double* history_normal;
+  std::uint8_t* sliding;
+  double* moment;
+  // The increment; matrices row-major.
+  double H[9];                // cell at the end of the increment
+  double cell_increment[9];   // dH = H_end - H_start
+  double dH_Hinv_dt[9];       // dH H^-1 dt
+  double dt;
+  // The law's constants, each a product formed once exactly as the contact law forms it:
+  // f_N = (normal_force_factor * a) * delta, K_N = normal_stiffness_factor * a,
+  // K_T = tangential_stiffness_factor * a, with a = sqrt(R* delta).
+  double normal_force_factor;         // (4/3) E*
+  double normal_stiffness_factor;     // 2 E*
+  double tangential_stiffness_factor; // 8 G*
+  double friction;                    // mu
+};
+
+// What one range of pairs gives back: the virial, (a, b) at 3a + b, the sum of (|l| F_a) n_b
+// over the range in pair order, and the largest stiffnesses of touching pairs.
+struct ChunkResult {
+  double virial[9];
+  double max_normal_stiffness;
+  double max_tangential_stiffness;
+};
+
+// Sweeps pairs [begin, end). Friction: the tangential law and
+// history; cell_moves: the cell's deformation enters the slip (dH != 0).
+using Kernel = void (*)(const Input&, std::int64_t begin, std::int64_t end, bool friction,
+                        bool cell_moves, ChunkResult& out);
+
+void sweep_scalar(const Input&, std::int64_t, std::int64_t, bool, bool, ChunkResult&);
+void sweep_avx2(const Input&, std::int64_t, std::int64_t, bool, bool, ChunkResult&);
+void sweep_avx512(const Input&, std::int64_t, std::int64_t, bool, bool, ChunkResult&);
+
+}  // namespace dem::sweep
+
+namespace dem::sweep {
+
+// The gather of the force routine (pass 2): each particle sums its pairs' F (+F as `second`, -F
+// as `first`) and torques -arm (n x F), arm = R - delta / 2, in its adjacency order, so the sums
+// are bitwise the same for any thread count. gather_avx2 does exactly the scalar sums with one
+// (x, y, z) vector per AVX register: the same additions in the same order, bitwise the scalar
+// result, without the scalar code's branch on the sign.
+struct GatherInput {
+  const std::int32_t* adjacency_offset;
+  const std::int32_t* adjacency;  // pair index * 2 + (1 if the particle is `second`)
+  const double* pair_force;       // 3 per pair
+  const double* overlap;
+  const double* moment;           // 3 per pair (friction only)
+  const double* radius;
+  double* particle_force;         // 3 per particle
+  double* particle_torque;        // 3 per particle (friction only)
+};
+
+// Particles [begin, end).
+void gather_avx2(const GatherInput&, std::int64_t begin, std::int64_t end, bool friction);
+
+}  // namespace dem::sweep

@@ -1,0 +1,60 @@
+#pragma once
+// Four lanes in AVX2 registers (ymm): the pack pair_sweep_avx2.cpp runs the pair kernel on.
+// Same interface as ScalarPack (pack_scalar.hpp); anonymous namespace for the same reason.
+#include <immintrin.h>
+
+#include <cstdint>
+
+namespace {
+
+struct Avx2Pack {
+  static constexpr int W = 4;
+  using D = __m256d;
+  using M = __m256d;  // all-ones / all-zeros lanes
+  using I = __m128i;
+
+  static D set1(double x) { return _mm256_set1_pd(x); }
+  static D load(const double* p) { return _mm256_loadu_pd(p); }
+  static void store(double* p, D x) { _mm256_storeu_pd(p, x); }
+  static I load_index(const std::int32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+  static I times3(I i) { return _mm_add_epi32(_mm_slli_epi32(i, 1), i); }
+  static D gather(const double* base, I idx) { return _mm256_i32gather_pd(base, idx, 8); }
+  static D shift(const std::int32_t* shifts, std::int64_t k, int c) {
+    const __m128i idx = _mm_add_epi32(_mm_setr_epi32(0, 3, 6, 9), _mm_set1_epi32(c));
+    return _mm256_cvtepi32_pd(_mm_i32gather_epi32(reinterpret_cast<const int*>(shifts + 3 * k), idx, 4));
+  }
+  // 12 doubles x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 <-> three packs: two blends and one
+  // lane permute per pack.
+  static void load3(const double* p, D& x, D& y, D& z) {
+    const D a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4), c = _mm256_loadu_pd(p + 8);
+    x = _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(a, b, 0b0100), c, 0b0010), 0b01101100);
+    y = _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(a, b, 0b1001), c, 0b0100), 0b10110001);
+    z = _mm256_permute4x64_pd(_mm256_blend_pd(_mm256_blend_pd(a, b, 0b0010), c, 0b1001), 0b11000110);
+  }
+  static void store3(double* p, D x, D y, D z) {
+    const D px = _mm256_permute4x64_pd(x, 0b01101100);  // x0 x3 x2 x1
+    const D py = _mm256_permute4x64_pd(y, 0b10110001);  // y1 y0 y3 y2
+    const D pz = _mm256_permute4x64_pd(z, 0b11000110);  // z2 z1 z0 z3
+    _mm256_storeu_pd(p, _mm256_blend_pd(_mm256_blend_pd(px, py, 0b0010), pz, 0b0100));
+    _mm256_storeu_pd(p + 4, _mm256_blend_pd(_mm256_blend_pd(py, pz, 0b0010), px, 0b0100));
+    _mm256_storeu_pd(p + 8, _mm256_blend_pd(_mm256_blend_pd(pz, px, 0b0010), py, 0b0100));
+  }
+  static void store_flags(std::uint8_t* p, M m) {
+    const int b = _mm256_movemask_pd(m);
+    for (int l = 0; l < W; ++l) p[l] = (b >> l) & 1;
+  }
+  static void to_array(D x, double* out) { _mm256_storeu_pd(out, x); }
+
+  static D sqrt(D x) { return _mm256_sqrt_pd(x); }
+  static D max(D a, D b) { return _mm256_max_pd(a, b); }
+  static M gt(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+  static M lt(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static M ne(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_NEQ_UQ); }
+  static M both(M a, M b) { return _mm256_and_pd(a, b); }
+  static M but_not(M a, M b) { return _mm256_andnot_pd(b, a); }
+  static bool any(M m) { return _mm256_movemask_pd(m) != 0; }
+  static unsigned bits(M m) { return static_cast<unsigned>(_mm256_movemask_pd(m)); }
+  static D select(M m, D a, D b) { return _mm256_blendv_pd(b, a, m); }
+};
+
+}  // namespace

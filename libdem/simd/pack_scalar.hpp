@@ -1,0 +1,44 @@
+#pragma once
+// One lane: the scalar "pack" the pair kernel runs on without SIMD, and for the pairs left over
+// at the end of a chunk by the wide kernels. Plain C++ on doubles.
+//
+// In an anonymous namespace on purpose: every pair_sweep_*.cpp includes this header, each
+// compiled with its own -m flags, and a shared inline function would let the linker pick one
+// TU's (maybe AVX-512) machine code for all of them.
+#include <cstdint>
+
+namespace {
+
+struct ScalarPack {
+  static constexpr int W = 1;
+  using D = double;         // W doubles
+  using M = bool;           // W lane flags
+  using I = std::int32_t;   // W particle indices
+
+  static D set1(double x) { return x; }
+  static D load(const double* p) { return *p; }
+  static void store(double* p, D x) { *p = x; }
+  static I load_index(const std::int32_t* p) { return *p; }
+  static I times3(I i) { return 3 * i; }
+  static D gather(const double* base, I idx) { return base[idx]; }
+  // Component c of the integer periodic shifts of pairs k.. (3 per pair), as doubles.
+  static D shift(const std::int32_t* shifts, std::int64_t k, int c) { return static_cast<double>(shifts[3 * k + c]); }
+  // W consecutive (x, y, z) triples to three packs and back.
+  static void load3(const double* p, D& x, D& y, D& z) { x = p[0]; y = p[1]; z = p[2]; }
+  static void store3(double* p, D x, D y, D z) { p[0] = x; p[1] = y; p[2] = z; }
+  static void store_flags(std::uint8_t* p, M m) { *p = m ? 1 : 0; }
+  static void to_array(D x, double* out) { out[0] = x; }
+
+  static D sqrt(D x) { return __builtin_sqrt(x); }
+  static D max(D a, D b) { return a > b ? a : b; }
+  static M gt(D a, D b) { return a > b; }
+  static M lt(D a, D b) { return a < b; }
+  static M ne(D a, D b) { return a != b; }
+  static M both(M a, M b) { return a && b; }
+  static M but_not(M a, M b) { return a && !b; }
+  static bool any(M m) { return m; }
+  static unsigned bits(M m) { return m ? 1u : 0u; }
+  static D select(M m, D a, D b) { return m ? a : b; }  // m ? a : b per lane
+};
+
+}  // namespace

@@ -1,0 +1,226 @@
+#pragma once
+// The contact law on W pairs at once, written once over a "pack" P (pack_scalar.hpp,
+// pack_avx2.hpp, pack_avx512.hpp): P::D holds W doubles, one pair per lane. Included only by
+// the pair_sweep_*.cpp, each compiled for its instruction set.
+//
+// The arithmetic is contact_law.hpp's (HertzMindlin, carry_tangential, tangential_update),
+// operation by operation in the same order, so every lane computes what the scalar law
+// computes. What differs is control flow: all lanes run every branch of the law and keep their
+// own by select() —
+//   - a pair not touching computes garbage (NaN from the square root of a negative overlap)
+//     and stores the zeros the law's early return would have stored;
+//   - a new contact (no stored normal) computes a carry of a zero force and discards it;
+//   - the twist's cosine and sine: the series for |twist| < 1e-3 in every lane; a lane beyond
+//     it (never in a quasi-static run) takes std::cos / std::sin from one scalar fix-up.
+// Templates only (every instantiation involves an anonymous-namespace pack, so none is shared
+// between the differently compiled TUs).
+#include "libdem/pair_sweep.hpp"
+#include "libdem/simd/pack_scalar.hpp"
+
+namespace dem::sweep {
+
+template <class P>
+struct V3 {
+  typename P::D x, y, z;
+};
+
+template <class P> inline V3<P> operator+(const V3<P>& a, const V3<P>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <class P> inline V3<P> operator-(const V3<P>& a, const V3<P>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <class P> inline V3<P> scaled(typename P::D s, const V3<P>& a) { return {s * a.x, s * a.y, s * a.z}; }
+template <class P> inline V3<P> scaled(const V3<P>& a, typename P::D s) { return {a.x * s, a.y * s, a.z * s}; }
+template <class P> inline typename P::D dot(const V3<P>& a, const V3<P>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+template <class P> inline V3<P> cross(const V3<P>& a, const V3<P>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+template <class P> inline V3<P> select(typename P::M m, const V3<P>& a, const V3<P>& b) {
+  return {P::select(m, a.x, b.x), P::select(m, a.y, b.y), P::select(m, a.z, b.z)};
+}
+template <class P> inline V3<P> load3(const double* p) {
+  V3<P> v;
+  P::load3(p, v.x, v.y, v.z);
+  return v;
+}
+template <class P> inline void store3(double* p, const V3<P>& v) { P::store3(p, v.x, v.y, v.z); }
+template <class P> inline V3<P> gather3(const double* base, typename P::I idx3) {
+  return {P::gather(base, idx3), P::gather(base + 1, idx3), P::gather(base + 2, idx3)};
+}
+
+// A 3 x 3 matrix broadcast to every lane; m v sums each row left to right, as Eigen's
+// fixed-size product does.
+template <class P>
+struct M3 {
+  typename P::D e[9];
+  static M3 of(const double* row_major) {
+    M3 m;
+    for (int a = 0; a < 9; ++a) m.e[a] = P::set1(row_major[a]);
+    return m;
+  }
+  V3<P> operator*(const V3<P>& v) const {
+    return {e[0] * v.x + e[1] * v.y + e[2] * v.z, e[3] * v.x + e[4] * v.y + e[5] * v.z,
+            e[6] * v.x + e[7] * v.y + e[8] * v.z};
+  }
+};
+
+// The increment's constants in every lane, made once per sweep into locals: stores through the
+// output arrays could alias an Input, never these.
+template <class P>
+struct Constants {
+  M3<P> H, cell_increment, dH_Hinv_dt;
+  typename P::D dt, half_dt, normal_force_factor, normal_stiffness_factor,
+      tangential_stiffness_factor, friction, zero, half, one;
+  static Constants of(const Input& in) {
+    return {M3<P>::of(in.H), M3<P>::of(in.cell_increment), M3<P>::of(in.dH_Hinv_dt),
+            P::set1(in.dt), P::set1(0.5 * in.dt), P::set1(in.normal_force_factor),
+            P::set1(in.normal_stiffness_factor), P::set1(in.tangential_stiffness_factor),
+            P::set1(in.friction), P::set1(0.0), P::set1(0.5), P::set1(1.0)};
+  }
+};
+
+// Running maxima over the lanes: the largest stiffnesses (a max is exact in any order).
+template <class P>
+struct Maxima {
+  typename P::D kn_max, kt_max;
+};
+
+// carry_tangential() (contact_law.hpp) in every lane, including the exact zero twist test.
+template <class P>
+inline V3<P> carry(const Constants<P>& c, const V3<P>& ft, const V3<P>& n_old, const V3<P>& n_new,
+                   typename P::D twist) {
+  using D = typename P::D;
+  const V3<P> k = cross(n_old, n_new);
+  const D cosine = dot(n_old, n_new);
+  V3<P> f = (scaled(ft, cosine) + cross(k, ft)) + scaled(k, dot(k, ft) / (c.one + cosine));
+  f = f - scaled(n_new, dot(n_new, f));
+  const D t2 = twist * twist;
+  D ct = (c.one - c.half * t2) + t2 * t2 / P::set1(24.0);
+  D st = twist * ((c.one - t2 / P::set1(6.0)) + t2 * t2 / P::set1(120.0));
+  const typename P::M turns = P::ne(twist, c.zero);
+  const typename P::M large = P::but_not(turns, P::lt(t2, P::set1(1e-6)));
+  if (P::any(large)) [[unlikely]] {
+    double tw[P::W], cs[P::W], sn[P::W];
+    P::to_array(twist, tw);
+    P::to_array(ct, cs);
+    P::to_array(st, sn);
+    for (int l = 0; l < P::W; ++l)
+      if ((P::bits(large) >> l) & 1u) {
+        cs[l] = __builtin_cos(tw[l]);
+        sn[l] = __builtin_sin(tw[l]);
+      }
+    ct = P::load(cs);
+    st = P::load(sn);
+  }
+  const V3<P> twisted = scaled(f, ct) + scaled(cross(n_new, f), st);
+  return select<P>(turns, twisted, f);
+}
+
+// Pairs k .. k + W - 1: the contact law, the pairs' slots of the output arrays, and their terms
+// of the sums.
+template <class P, bool Friction, bool CellMoves>
+inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Maxima<P>& sums,
+                     double (&virial)[9]) {
+  using D = typename P::D;
+  using M = typename P::M;
+  const typename P::I i = P::load_index(in.first + k), j = P::load_index(in.second + k);
+  const typename P::I i3 = P::times3(i), j3 = P::times3(j);
+  const V3<P> shift{P::shift(in.shift, k, 0), P::shift(in.shift, k, 1), P::shift(in.shift, k, 2)};
+  const V3<P> ds = (gather3<P>(in.position, j3) + shift) - gather3<P>(in.position, i3);
+  const V3<P> l = c.H * ds;
+  const D r = P::sqrt(dot(l, l));
+  const D Ri = P::gather(in.radius, i), Rj = P::gather(in.radius, j);
+  const D overlap = (Ri + Rj) - r;
+  const M touching = P::gt(overlap, c.zero);
+  const V3<P> n{l.x / r, l.y / r, l.z / r};
+  const D R_eff = Ri * Rj / (Ri + Rj);
+  const D a = P::sqrt(R_eff * overlap);  // NaN where not touching: discarded below
+  const D f_N = c.normal_force_factor * a * overlap;
+  const D K_N = c.normal_stiffness_factor * a;
+  V3<P> F = scaled(f_N, n);
+  const V3<P> none{c.zero, c.zero, c.zero};
+  if constexpr (Friction) {
+    const D K_T = c.tangential_stiffness_factor * a;
+    const V3<P> v_i = gather3<P>(in.velocity, i3), v_j = gather3<P>(in.velocity, j3);
+    const V3<P> v_rel = v_j - v_i;
+    V3<P> dl;
+    if constexpr (CellMoves) dl = (c.cell_increment * ds - c.dH_Hinv_dt * v_rel) + scaled(c.dt, v_rel);
+    else dl = scaled(c.dt, v_rel);
+    const D arm_i = Ri - c.half * overlap, arm_j = Rj - c.half * overlap;
+    const V3<P> w_i = gather3<P>(in.angular_velocity, i3), w_j = gather3<P>(in.angular_velocity, j3);
+    const V3<P> spin = scaled(arm_i, w_i) + scaled(arm_j, w_j);
+    const V3<P> slip = dl - scaled(c.dt, cross(spin, n));
+    const D twist = c.half_dt * dot(w_i + w_j, n);
+    const V3<P> ft_old = load3<P>(in.tangential_force + 3 * k);
+    const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
+    const M has_history = P::gt(dot(n_old, n_old), c.zero);
+    V3<P> ft = select<P>(has_history, carry(c, ft_old, n_old, n, twist), none);
+    ft = ft - scaled(K_T, slip - scaled(n, dot(n, slip)));
+    const D limit = c.friction * f_N;
+    const D mag2 = dot(ft, ft);
+    const M sliding = P::both(touching, P::gt(mag2, limit * limit));
+    ft = select<P>(sliding, scaled(ft, limit / P::sqrt(mag2)), ft);
+    F = F + ft;
+    store3(in.tangential_force + 3 * k, select<P>(touching, ft, none));
+    store3(in.history_normal + 3 * k, select<P>(touching, n, none));
+    P::store_flags(in.sliding + k, sliding);
+    store3(in.moment + 3 * k, select<P>(touching, cross(n, F), none));
+    sums.kt_max = P::max(sums.kt_max, P::select(touching, K_T, c.zero));
+  }
+  F = select<P>(touching, F, none);
+  const V3<P> n_kept = select<P>(touching, n, none);
+  store3(in.force + 3 * k, F);
+  store3(in.normal + 3 * k, n_kept);
+  P::store(in.normal_force + k, P::select(touching, f_N, c.zero));
+  P::store(in.overlap + k, overlap);
+  P::store(in.distance + k, r);
+  sums.kn_max = P::max(sums.kn_max, P::select(touching, K_N, c.zero));
+  // Love–Weber: the terms (|l| F_a) n_b added one pair after the other in pair order, exactly
+  // as contact_stress() adds them. A pair not touching adds +0, which leaves the sum bitwise
+  // unchanged (a sum started at +0 is never -0), as skipping it does.
+  double rF[3][P::W], nb[3][P::W];
+  P::to_array(r * F.x, rF[0]);
+  P::to_array(r * F.y, rF[1]);
+  P::to_array(r * F.z, rF[2]);
+  P::to_array(n_kept.x, nb[0]);
+  P::to_array(n_kept.y, nb[1]);
+  P::to_array(n_kept.z, nb[2]);
+  for (int l = 0; l < P::W; ++l)
+    for (int e = 0; e < 9; ++e) virial[e] = virial[e] + rF[e / 3][l] * nb[e % 3][l];
+}
+
+// The sweep of pairs [begin, end) on pack P, the pairs after the last whole pack on ScalarPack.
+template <class P, bool Friction, bool CellMoves>
+void sweep_range(const Input& input, std::int64_t begin, std::int64_t end, ChunkResult& out) {
+  constexpr int W = P::W;
+  const Input in = input;  // a local copy: the byte stores of the sliding flags cannot alias it
+  const Constants<P> c = Constants<P>::of(in);
+  Maxima<P> maxima{P::set1(0.0), P::set1(0.0)};
+  double virial[9] = {};
+  std::int64_t k = begin;
+  for (; k + W <= end; k += W) pairs_at<P, Friction, CellMoves>(in, c, k, maxima, virial);
+  double kn[W], kt[W];
+  P::to_array(maxima.kn_max, kn);
+  P::to_array(maxima.kt_max, kt);
+  Maxima<ScalarPack> tail{0.0, 0.0};
+  for (int l = 0; l < W; ++l) {
+    tail.kn_max = kn[l] > tail.kn_max ? kn[l] : tail.kn_max;
+    tail.kt_max = kt[l] > tail.kt_max ? kt[l] : tail.kt_max;
+  }
+  if constexpr (W > 1) {
+    const Constants<ScalarPack> c1 = Constants<ScalarPack>::of(in);
+    for (; k < end; ++k) pairs_at<ScalarPack, Friction, CellMoves>(in, c1, k, tail, virial);
+  }
+  for (int e = 0; e < 9; ++e) out.virial[e] = virial[e];
+  out.max_normal_stiffness = tail.kn_max;
+  out.max_tangential_stiffness = tail.kt_max;
+}
+
+// The four specialisations (a frictionless scene never touches history or spins; a cell held
+// still skips the slip's two affine products).
+template <class P>
+void sweep(const Input& in, std::int64_t begin, std::int64_t end, bool friction, bool cell_moves,
+           ChunkResult& out) {
+  if (!friction) sweep_range<P, false, false>(in, begin, end, out);
+  else if (cell_moves) sweep_range<P, true, true>(in, begin, end, out);
+  else sweep_range<P, true, false>(in, begin, end, out);
+}
+
+}  // namespace dem::sweep
