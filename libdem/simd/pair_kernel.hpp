@@ -175,15 +175,13 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   // Love–Weber: the terms (|l| F_a) n_b added one pair after the other in pair order, exactly
   // as contact_stress() adds them. A pair not touching adds +0, which leaves the sum bitwise
   // unchanged (a sum started at +0 is never -0), as skipping it does.
-  double rF[3][P::W], nb[3][P::W];
-  P::to_array(r * F.x, rF[0]);
-  P::to_array(r * F.y, rF[1]);
-  P::to_array(r * F.z, rF[2]);
-  P::to_array(n_kept.x, nb[0]);
-  P::to_array(n_kept.y, nb[1]);
-  P::to_array(n_kept.z, nb[2]);
+  // The products are formed in the lanes; only the additions are one pair after the other.
+  const D rF[3] = {r * F.x, r * F.y, r * F.z};
+  const D nb[3] = {n_kept.x, n_kept.y, n_kept.z};
+  double terms[9][P::W];
+  for (int e = 0; e < 9; ++e) P::to_array(rF[e / 3] * nb[e % 3], terms[e]);
   for (int l = 0; l < P::W; ++l)
-    for (int e = 0; e < 9; ++e) virial[e] = virial[e] + rF[e / 3][l] * nb[e % 3][l];
+    for (int e = 0; e < 9; ++e) virial[e] = virial[e] + terms[e][l];
 }
 
 // The sweep of pairs [begin, end) on pack P, the pairs after the last whole pack on ScalarPack.
