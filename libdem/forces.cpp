@@ -66,7 +66,7 @@ void row_major(const Mat3& m, double* out) {
 }
 
 sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                         State& s, std::vector<Vec3>& moments) {
+                         State& s, std::vector<ForceWorkspace::PairRecord>& records) {
   Particles& p = s.particles;
   PairForces& f = s.pair_forces;
   ContactHistory& h = s.history;
@@ -87,7 +87,7 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   in.tangential_force = raw(h.tangential_force);
   in.history_normal = raw(h.normal);
   in.sliding = h.sliding.data();
-  in.moment = raw(moments);
+  in.gather_record = records.empty() ? nullptr : records.data()->v;
   row_major(s.cell.H, in.H);
   row_major(cell_increment, in.cell_increment);
   row_major(cell_increment * s.cell.H.inverse() * dt, in.dH_Hinv_dt);
@@ -128,8 +128,8 @@ Mat3 virial_in_adjacency_order(const State& state) {
 // bitwise the virial_in_adjacency_order() part of the chunk (independent of the thread count
 // and of the kernel). A pair list not so grouped (none is built) has its virial summed after.
 ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                       State& state, std::vector<Vec3>& moments, bool friction) {
-  const sweep::Input in = sweep_input(law, cell_increment, dt, state, moments);
+                       State& state, std::vector<ForceWorkspace::PairRecord>& records, bool friction) {
+  const sweep::Input in = sweep_input(law, cell_increment, dt, state, records);
   const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
   // Without friction the cell's motion does not enter (no tangential slip).
   const bool cell_moves = friction && cell_increment != Mat3::Zero();
@@ -168,12 +168,11 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
 // the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
 // zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
 template <bool Friction>
-void gather(State& state, const std::vector<Vec3>& moments) {
+void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records) {
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
   const Vec3* pair_force = state.pair_forces.force.data();
-  const double* overlap = state.pair_forces.overlap.data();
-  const Vec3* moment = moments.data();
+  const double* record = records.empty() ? nullptr : records.data()->v;
   const double* radius = state.particles.radius.data();
   Vec3* particle_force = state.particles.force.data();
   Vec3* particle_torque = state.particles.torque.data();
@@ -181,8 +180,8 @@ void gather(State& state, const std::vector<Vec3>& moments) {
   if (current_kernel().load(std::memory_order_relaxed) != ForceKernel::scalar) {
     // The same sums on AVX registers (pair_gather_avx2.cpp), in blocks of particles.
     auto raw = [](auto* v) { return reinterpret_cast<double*>(const_cast<Vec3*>(v)); };  // Vec3: 3 doubles
-    const sweep::GatherInput g{adjacency_offset, adjacency, raw(pair_force), overlap,  raw(moment),
-                               radius,           raw(particle_force),       raw(particle_torque)};
+    const sweep::GatherInput g{adjacency_offset, adjacency,           raw(pair_force), record,
+                               radius,           raw(particle_force), raw(particle_torque)};
     constexpr std::int64_t block = 512;
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::int64_t b = 0; b < n; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
@@ -195,12 +194,15 @@ void gather(State& state, const std::vector<Vec3>& moments) {
       const std::int32_t k = adjacency[e] >> 1;
       // F acts on `second`, -F on `first` (f + (-F) is bitwise f - F).
       const double sign = (adjacency[e] & 1) ? 1.0 : -1.0;
-      f += sign * pair_force[k];
       if constexpr (Friction) {
+        const double* r = record + 8 * k;  // F, n x F, delta (ForceWorkspace)
+        f += sign * Vec3(r[0], r[1], r[2]);
         // Torque about the centre: contact point at +arm n from `first`, -arm n from
         // `second`; both give -arm n x F.
-        const double arm = radius[i] - 0.5 * overlap[k];
-        t -= arm * moment[k];
+        const double arm = radius[i] - 0.5 * r[6];
+        t -= arm * Vec3(r[3], r[4], r[5]);
+      } else {
+        f += sign * pair_force[k];
       }
     }
     particle_force[i] = f;
@@ -213,9 +215,9 @@ template <bool Friction>
 ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                       State& state, ForceWorkspace& workspace) {
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
-  if constexpr (Friction) workspace.moment.resize(state.pairs.size());
-  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace.moment, Friction);
-  gather<Friction>(state, workspace.moment);
+  if constexpr (Friction) workspace.record.resize(state.pairs.size());
+  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace.record, Friction);
+  gather<Friction>(state, workspace.record);
   return s;
 }
 

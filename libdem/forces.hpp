@@ -21,10 +21,14 @@ struct ForceSummary {
 // carries nothing from one call to the next: any workspace, fresh or reused, gives the same
 // result.
 struct ForceWorkspace {
-  // Per pair (friction only): n x F, exact zeros when the pair is not touching. The pair sweep
-  // writes it once; the gather turns it into both particles' torques (-arm n x F), so the
-  // cross product is not done twice and the normal is not read again.
-  std::vector<Vec3> moment;
+  // Per pair (friction only), what the gather reads: F, n x F (exact zeros when the pair is not
+  // touching), delta, in one cache line. The pair sweep writes it once; the gather turns it into
+  // both particles' forces and torques (-arm n x F), so the cross product is not done twice, the
+  // normal is not read again, and each of the gather's random reads is one line.
+  struct alignas(64) PairRecord {
+    double v[8];
+  };
+  std::vector<PairRecord> record;
 };
 
 // Positions and cell in `state` are those at the END of the increment; the motion over the

@@ -1,6 +1,7 @@
 // The force routine's gather (pair_sweep.hpp) with each particle's force and torque in one AVX
-// register (x, y, z, unused): per pair one masked load, one sign flip and one add for the force,
-// one load, one multiply and one subtract for the torque. The arithmetic is the scalar gather's
+// register (x, y, z, unused): per pair one load, one sign flip and one add for the force, one
+// load, one multiply and one subtract for the torque, all from the pair's one 64-byte record
+// with friction. The fourth lane carries whatever follows in memory and is never stored. The arithmetic is the scalar gather's
 // (forces.cpp), lane by lane, so the result is bitwise the same. Compiled with -mavx2 only
 // (libdem/CMakeLists.txt), called only when the CPU has AVX2.
 #include <immintrin.h>
@@ -26,10 +27,13 @@ void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
       // branch on which side the particle is.
       const long long first_side = static_cast<long long>(~g.adjacency[e] & 1) << 63;
       const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
-      f = _mm256_add_pd(f, _mm256_xor_pd(_mm256_maskload_pd(g.pair_force + 3 * k, xyz), flip));
       if constexpr (Friction) {
-        const __m256d arm = _mm256_sub_pd(R, _mm256_mul_pd(half, _mm256_broadcast_sd(g.overlap + k)));
-        t = _mm256_sub_pd(t, _mm256_mul_pd(arm, _mm256_maskload_pd(g.moment + 3 * k, xyz)));
+        const double* r = g.record + 8 * k;  // F (0..2), n x F (3..5), delta (6)
+        f = _mm256_add_pd(f, _mm256_xor_pd(_mm256_loadu_pd(r), flip));
+        const __m256d arm = _mm256_sub_pd(R, _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
+        t = _mm256_sub_pd(t, _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
+      } else {
+        f = _mm256_add_pd(f, _mm256_xor_pd(_mm256_maskload_pd(g.pair_force + 3 * k, xyz), flip));
       }
     }
     _mm256_maskstore_pd(g.particle_force + 3 * i, xyz, f);

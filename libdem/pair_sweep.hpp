@@ -33,11 +33,13 @@ struct Input {
   double* normal_force;
   double* overlap;
   double* distance;
-  // ... and with friction the tangential history (read and advanced) and n x F.
+  // ... and with friction the tangential history (read and advanced) and the gather's record of
+  // each pair: 8 doubles, F, n x F, delta, 0, in one 64-byte line (64-byte aligned), so that the
+  // gather's random reads of the second side touch one cache line per pair, not three.
   double* tangential_force;
   double* history_normal;
   std::uint8_t* sliding;
-  double* moment;
+  double* gather_record;
   // The increment; matrices row-major.
   double H[9];                // cell at the end of the increment
   double cell_increment[9];   // dH = H_end - H_start
@@ -81,9 +83,8 @@ namespace dem::sweep {
 struct GatherInput {
   const std::int32_t* adjacency_offset;
   const std::int32_t* adjacency;  // pair index * 2 + (1 if the particle is `second`)
-  const double* pair_force;       // 3 per pair
-  const double* overlap;
-  const double* moment;           // 3 per pair (friction only)
+  const double* pair_force;       // 3 per pair (frictionless)
+  const double* record;           // 8 per pair: F, n x F, delta, 0 (friction; see Input)
   const double* radius;
   double* particle_force;         // 3 per particle
   double* particle_torque;        // 3 per particle (friction only)

@@ -39,6 +39,17 @@ struct Avx2Pack {
     _mm256_storeu_pd(p + 4, _mm256_blend_pd(_mm256_blend_pd(py, pz, 0b0010), px, 0b0100));
     _mm256_storeu_pd(p + 8, _mm256_blend_pd(_mm256_blend_pd(pz, px, 0b0010), py, 0b0100));
   }
+  // Four records of 8 doubles from 8 packs: two 4 x 4 transposes (cols 0..3, cols 4..7).
+  static void store_records(double* p, const D (&c)[8]) {
+    for (int h = 0; h < 2; ++h) {
+      const D t0 = _mm256_unpacklo_pd(c[4 * h], c[4 * h + 1]), t1 = _mm256_unpackhi_pd(c[4 * h], c[4 * h + 1]);
+      const D t2 = _mm256_unpacklo_pd(c[4 * h + 2], c[4 * h + 3]), t3 = _mm256_unpackhi_pd(c[4 * h + 2], c[4 * h + 3]);
+      _mm256_storeu_pd(p + 4 * h, _mm256_permute2f128_pd(t0, t2, 0x20));
+      _mm256_storeu_pd(p + 8 + 4 * h, _mm256_permute2f128_pd(t1, t3, 0x20));
+      _mm256_storeu_pd(p + 16 + 4 * h, _mm256_permute2f128_pd(t0, t2, 0x31));
+      _mm256_storeu_pd(p + 24 + 4 * h, _mm256_permute2f128_pd(t1, t3, 0x31));
+    }
+  }
   static void store_flags(std::uint8_t* p, M m) {
     const int b = _mm256_movemask_pd(m);
     for (int l = 0; l < W; ++l) p[l] = (b >> l) & 1;

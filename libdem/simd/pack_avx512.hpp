@@ -43,6 +43,28 @@ struct Avx512Pack {
     _mm512_storeu_pd(p + 8, _mm512_permutex2var_pd(tb, _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), z));
     _mm512_storeu_pd(p + 16, _mm512_permutex2var_pd(tc, _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), z));
   }
+  // Eight records of 8 doubles from 8 packs (an 8 x 8 transpose): unpack pairs of columns,
+  // then gather 128-bit blocks twice.
+  static void store_records(double* p, const D (&c)[8]) {
+    D t[8], u[8];
+    for (int a = 0; a < 4; ++a) {
+      t[2 * a] = _mm512_unpacklo_pd(c[2 * a], c[2 * a + 1]);      // pairs 0 2 4 6 of cols 2a, 2a+1
+      t[2 * a + 1] = _mm512_unpackhi_pd(c[2 * a], c[2 * a + 1]);  // pairs 1 3 5 7
+    }
+    for (int h = 0; h < 2; ++h)      // h = 0: cols 0..3, h = 1: cols 4..7
+      for (int o = 0; o < 2; ++o) {  // o = 0: even pairs, 1: odd pairs
+        const D a = t[4 * h + o], b = t[4 * h + 2 + o];
+        u[4 * h + 2 * o] = _mm512_shuffle_f64x2(a, b, 0x88);      // pairs o, o + 4
+        u[4 * h + 2 * o + 1] = _mm512_shuffle_f64x2(a, b, 0xDD);  // pairs o + 2, o + 6
+      }
+    // u[2 o + s] holds cols 0..3 of pairs (o + 2 s, o + 2 s + 4); u[4 + 2 o + s] cols 4..7.
+    for (int o = 0; o < 2; ++o)
+      for (int s = 0; s < 2; ++s) {
+        const int pair = o + 2 * s;
+        _mm512_storeu_pd(p + 8 * pair, _mm512_shuffle_f64x2(u[2 * o + s], u[4 + 2 * o + s], 0x88));
+        _mm512_storeu_pd(p + 8 * (pair + 4), _mm512_shuffle_f64x2(u[2 * o + s], u[4 + 2 * o + s], 0xDD));
+      }
+  }
   static void store_flags(std::uint8_t* p, M m) {
     for (int l = 0; l < W; ++l) p[l] = (m >> l) & 1u;
   }

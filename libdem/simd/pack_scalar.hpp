@@ -26,6 +26,10 @@ struct ScalarPack {
   // W consecutive (x, y, z) triples to three packs and back.
   static void load3(const double* p, D& x, D& y, D& z) { x = p[0]; y = p[1]; z = p[2]; }
   static void store3(double* p, D x, D y, D z) { p[0] = x; p[1] = y; p[2] = z; }
+  // W records of 8 doubles from 8 packs: record l is lane l of cols[0..7].
+  static void store_records(double* p, const D (&cols)[8]) {
+    for (int c = 0; c < 8; ++c) p[c] = cols[c];
+  }
   static void store_flags(std::uint8_t* p, M m) { *p = m ? 1 : 0; }
   static void to_array(D x, double* out) { out[0] = x; }
 

@@ -161,8 +161,14 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     store3(in.tangential_force + 3 * k, select<P>(touching, ft, none));
     store3(in.history_normal + 3 * k, select<P>(touching, n, none));
     P::store_flags(in.sliding + k, sliding);
-    store3(in.moment + 3 * k, select<P>(touching, cross(n, F), none));
     sums.kt_max = P::max(sums.kt_max, P::select(touching, K_T, c.zero));
+  }
+  if constexpr (Friction) {
+    // What the gather reads of the pair, in one 64-byte record: F, n x F, delta (pair_sweep.hpp).
+    const V3<P> m = select<P>(touching, cross(n, F), none);
+    const V3<P> Fk = select<P>(touching, F, none);
+    const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, overlap, c.zero};
+    P::store_records(in.gather_record + 8 * k, record);
   }
   F = select<P>(touching, F, none);
   const V3<P> n_kept = select<P>(touching, n, none);
