@@ -124,6 +124,20 @@ void Engine::kick(double half_dt) {
   const double alpha = kick_damping();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const bool spins = p.rotates();
+  if (alpha == 0.0) {  // as in kick_and_drift: raw views, the same arithmetic
+    Vec3* v = p.velocity.data();
+    Vec3* w = spins ? p.angular_velocity.data() : nullptr;
+    const Vec3* f = p.force.data();
+    const Vec3* t = spins ? p.torque.data() : nullptr;
+    const double* m = p.mass.data();
+    const double* I = p.inertia.data();
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+    for (std::int64_t a = 0; a < n; ++a) {
+      v[a] += (half_dt / m[a]) * f[a];
+      if (spins) w[a] += (half_dt / I[a]) * t[a];
+    }
+    return;
+  }
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::int64_t a = 0; a < n; ++a) kick_particle(p, a, half_dt, alpha, spins);
 }
@@ -141,6 +155,29 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
   const std::vector<Vec3>& at_build = state_.pairs.position_at_build;
   const bool listed = at_build.size() == p.size();
   double max_disp2 = 0;
+  if (alpha == 0.0 && listed) {
+    // The common case (FIRE, or undamped Verlet) with raw views: the same arithmetic as below,
+    // without the damping branches and the reloads of the vectors' data pointers that the stores
+    // through p.velocity and p.position otherwise cost.
+    Vec3* v = p.velocity.data();
+    Vec3* w = spins ? p.angular_velocity.data() : nullptr;
+    Vec3* x = p.position.data();
+    const Vec3* f = p.force.data();
+    const Vec3* t = spins ? p.torque.data() : nullptr;
+    const double* m = p.mass.data();
+    const double* I = p.inertia.data();
+    const Vec3* x0 = at_build.data();
+    const double half_dt = 0.5 * dt;
+    const Mat3 Hc = H, Hi = H_inv;
+#pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
+    for (std::int64_t a = 0; a < n; ++a) {
+      v[a] += (half_dt / m[a]) * f[a];
+      if (spins) w[a] += (half_dt / I[a]) * t[a];
+      x[a] += dt * (Hi * v[a]);
+      max_disp2 = std::max(max_disp2, (Hc * (x[a] - x0[a])).squaredNorm());
+    }
+    return max_disp2;
+  }
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
   for (std::int64_t a = 0; a < n; ++a) {
     kick_particle(p, a, 0.5 * dt, alpha, spins);
