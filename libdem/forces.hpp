@@ -21,10 +21,14 @@ struct ForceSummary {
 // carries nothing from one call to the next: any workspace, fresh or reused, gives the same
 // result.
 struct ForceWorkspace {
-  // Per pair (friction only): n x F, exact zeros when the pair is not touching. The pair sweep
-  // writes it once; the gather turns it into both particles' torques (-arm n x F), so the
-  // cross product is not done twice and the normal is not read again.
-  std::vector<Vec3> moment;
+  // Per pair (friction only), what the gather reads: F, n x F (exact zeros when the pair is not
+  // touching), delta, in one cache line. The pair sweep writes it once; the gather turns it into
+  // both particles' forces and torques (-arm n x F), so the cross product is not done twice, the
+  // normal is not read again, and each of the gather's random reads is one line.
+  struct alignas(64) PairRecord {
+    double v[8];
+  };
+  std::vector<PairRecord> record;
 };
 
 // Positions and cell in `state` are those at the END of the increment; the motion over the
@@ -37,6 +41,16 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 // The same with caller-owned scratch memory (the engine keeps one across steps).
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state, ForceWorkspace& workspace);
+
+// The instruction set of the pair sweep (libdem/pair_sweep.hpp). By default the widest this CPU
+// has, or GRANSTIFF_FORCE_KERNEL=scalar|avx2|avx512 from the environment. Every kernel computes
+// bitwise the same forces, history and stress; only the speed differs. Not to be changed while
+// a force evaluation runs.
+enum class ForceKernel { scalar, avx2, avx512 };
+bool force_kernel_supported(ForceKernel k);
+const char* force_kernel_name(ForceKernel k);
+ForceKernel force_kernel();
+void select_force_kernel(ForceKernel k);  // throws std::runtime_error if the CPU lacks it
 
 // Love–Weber stress of the last evaluation, summed exactly as evaluate_forces sums it.
 Mat3 contact_stress(const State& state);
