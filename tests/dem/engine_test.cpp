@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cstring>
+#include <random>
 
 #include "libdem/observables.hpp"
 #include "libdem/reduce.hpp"
@@ -66,6 +67,76 @@ TEST(Engine, EveryForceKernelGivesBitwiseTheSameRun) {
   ASSERT_GE(runs.size(), 1u);
   ASSERT_GT(measure(runs.front()).n_contacts, 100);
   for (std::size_t r = 1; r < runs.size(); ++r) expect_bitwise_equal(runs.front(), runs[r]);
+}
+
+// The SIMD pair kernels restate contact_law.hpp's arithmetic (libdem/simd/pair_kernel.hpp): after
+// evaluate_forces every pair's force and tangential history must be what the law itself gives,
+// computed here pair by pair from HertzMindlin and tangential_update, on a frictional packing with
+// random velocities and spins and a moving cell, for every kernel this CPU has.
+TEST(Engine, EveryPairForceIsTheContactLaws) {
+  const Scene scene = small_scene(401, 1e6, 0.4);
+  Engine e = make_engine(scene, generate_gas(scene));
+  advance(e, scene, 1500);
+  State start = e.state();
+  const double dt = start.time_step;
+  std::mt19937 rng(11);
+  std::normal_distribution<double> z(0.0, 1.0);
+  auto random = [&] { return Vec3(z(rng), z(rng), z(rng)); };
+  // Slips of ~1e-3 of a mean overlap per step and twists up to the series' edge.
+  const double R = start.particles.radius[0];
+  for (std::size_t p = 0; p < start.particles.size(); ++p) {
+    start.particles.velocity[p] = 1e-6 * R / dt * random();
+    start.particles.angular_velocity[p] = 1e-6 / dt * random();
+  }
+  Mat3 dH;
+  for (int a = 0; a < 9; ++a) dH(a / 3, a % 3) = 1e-8 * z(rng);
+  dH = dH * start.cell.H;
+  const HertzMindlin& law = e.law();
+  const ForceKernel before = force_kernel();
+  for (ForceKernel kernel : {ForceKernel::scalar, ForceKernel::avx2, ForceKernel::avx512}) {
+    if (!force_kernel_supported(kernel)) continue;
+    select_force_kernel(kernel);
+    State s = start;
+    evaluate_forces(law, dH, dt, s);
+    const Particles& P = start.particles;
+    const Mat3& H = start.cell.H;
+    double worst = 0;
+    int touching = 0, sliding = 0;
+    for (std::size_t k = 0; k < start.pairs.size(); ++k) {
+      const std::int32_t i = start.pairs.first[k], j = start.pairs.second[k];
+      const Vec3 ds = P.position[j] + start.pairs.shift[k].cast<double>() - P.position[i];
+      const double r = (H * ds).norm(), overlap = P.radius[i] + P.radius[j] - r;
+      if (overlap <= 0) {
+        EXPECT_EQ(s.pair_forces.force[k], Vec3::Zero()) << k;
+        continue;
+      }
+      ++touching;
+      const Vec3 n = H * ds / r;
+      const double R_eff = HertzMindlin::effective_radius(P.radius[i], P.radius[j]);
+      const double f_N = law.normal_force(overlap, R_eff), K_T = law.tangential_stiffness(overlap, R_eff);
+      // The motion over the increment: the branch changes by dH ds_old + dt v_rel, ds_old = ds - dt H^-1 v_rel.
+      const Vec3 v_rel = P.velocity[j] - P.velocity[i];
+      const Vec3 dl = dH * (ds - dt * H.inverse() * v_rel) + dt * v_rel;
+      const Vec3 spin = (P.radius[i] - overlap / 2) * P.angular_velocity[i] +
+                        (P.radius[j] - overlap / 2) * P.angular_velocity[j];
+      const Vec3 slip = dl - dt * spin.cross(n);
+      const double twist = 0.5 * dt * (P.angular_velocity[i] + P.angular_velocity[j]).dot(n);
+      const TangentialHistory old{start.history.tangential_force[k], start.history.normal[k],
+                                  start.history.sliding[k] != 0};
+      bool slides = false;
+      const Vec3 ft = tangential_update(law, old, n, twist, f_N, K_T, slip, slides);
+      const Vec3 F = f_N * n + ft;
+      worst = std::max(worst, (s.pair_forces.force[k] - F).norm() / F.norm());
+      worst = std::max(worst, (s.history.tangential_force[k] - ft).norm() / F.norm());
+      EXPECT_EQ(s.history.sliding[k] != 0, slides) << k;
+      sliding += slides;
+    }
+    std::printf("  %s: %d touching pairs (%d sliding), max relative difference from the law %.1e\n",
+                force_kernel_name(kernel), touching, sliding, worst);
+    EXPECT_GT(touching, 100);
+    EXPECT_LT(worst, 1e-12);
+  }
+  select_force_kernel(before);
 }
 
 TEST(Engine, StepsThenRestartThenStepsEqualsStraightRun) {
