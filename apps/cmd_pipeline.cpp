@@ -7,7 +7,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -19,6 +18,7 @@
 #include "apps/commands.hpp"
 #include "apps/embedded_scenes.hpp"
 #include "apps/pipeline.hpp"
+#include "libstiff/stopwatch.hpp"
 #include "apps/progress.hpp"
 #include "libdem/simulation.hpp"
 
@@ -28,8 +28,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using stiff::Clock;
+using stiff::seconds_since;
 
 struct PipelineArgs {
   std::string scene, out;
@@ -308,7 +308,7 @@ void run(const PipelineArgs& a) {
           std::fprintf(stderr, "granstiff: warning: pipeline: the accuracy table at %s failed: %s\n", star_file.c_str(),
                        e.what());
         }
-        const double seconds = since(t0);
+        const double seconds = seconds_since(t0);
         info["seconds"] = seconds;
         run_info["accuracy"] = info;
         std::printf("seed %llu star %zu: accuracy against time, %zu rows in %.1f s\n",
@@ -317,10 +317,10 @@ void run(const PipelineArgs& a) {
       }
     }
     sj["read_seconds"] = read_total;
-    sj["analyse_seconds"] = since(t_analyse);
+    sj["analyse_seconds"] = seconds_since(t_analyse);
     run_info["seeds"].push_back(sj);
   }
-  run_info["total_seconds_before_report"] = since(t_start);
+  run_info["total_seconds_before_report"] = seconds_since(t_start);
   pipeline::write_results_csv((dir / "results.csv").string(), rows);
   pipeline::write_results_h5((dir / "results.h5").string(), rows, run_info);
   // Written with the other results, so that accuracy.csv always belongs to pipeline.json's run.
@@ -336,7 +336,7 @@ void run(const PipelineArgs& a) {
   if (!a.no_report) run_report_script(dir);
   std::printf("results: %s, %s (%zu rows)\n", (dir / "results.csv").c_str(), (dir / "results.h5").c_str(), rows.size());
   if (!a.no_report) std::printf("report: %s\n", (dir / "report.md").c_str());
-  std::printf("pipeline: %.1f s\n", since(t_start));
+  std::printf("pipeline: %.1f s\n", seconds_since(t_start));
 }
 
 }  // namespace

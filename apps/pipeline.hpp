@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "libdem/checkpoint.hpp"
+#include "libdem/engine.hpp"
 #include "libstiff/accuracy.hpp"
 #include "libstiff/static_solve.hpp"
 #include "libstiff/tensor.hpp"
@@ -42,6 +43,10 @@ struct CaseSettings {
 };
 
 std::vector<CaseSpec> case_list(const CaseSettings& settings);
+
+// The DEM engine of the star point checkpoint `cp` (read from `path`) for probes, with friction
+// `mu` (0: the checkpoint's own).
+dem::Engine probe_engine(const dem::Checkpoint& cp, const std::string& path, double mu);
 
 // The accuracy-against-time table of one star point (pipeline_accuracy.cpp).
 struct AccuracySettings {

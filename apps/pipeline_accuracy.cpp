@@ -3,22 +3,17 @@
 // The reference is the frozen case already solved (mu = 1, prestress terms on: the tangent the
 // DEM probes at mu = 1 measure, docs/probes.md), so the table costs only the other rows.
 // bench/accuracy.sh runs the full grid (more tolerances, preconditioners, probe sizes).
-#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
 #include "apps/pipeline.hpp"
 #include "libdem/probe.hpp"
-#include "libdem/scene.hpp"
-#include "libdem/stages.hpp"
 #include "libstiff/network.hpp"
+#include "libstiff/stopwatch.hpp"
 
 namespace granstiff::pipeline {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::string sci(double v) {
   char b[32];
@@ -65,15 +60,12 @@ std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const st
   }
 
   if (settings.probes) {
-    const dem::Scene scene = dem::parse_scene(cp.meta.scene_text, path + ":/parameters/scene");
-    dem::Engine engine = dem::make_engine(scene, cp.state);
-    engine.set_friction(1.0);  // every contact sticks, as in the reference
-    engine.initialise_forces();
+    dem::Engine engine = probe_engine(cp, path, 1.0);  // every contact sticks, as in the reference
     for (const ProbeSet& p : probe_sets) {
       dem::ProbeSettings s;
       s.strain = p.strain;
       s.tolerance = p.tolerance;
-      const auto t0 = Clock::now();
+      const auto t0 = stiff::Clock::now();
       s.direction = dem::ProbeDirection::loading;
       dem::ProbeResult r = dem::run_probes(engine, s);
       stiff::Matrix6 A = r.A;
@@ -87,7 +79,7 @@ std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const st
       char setting[64];
       std::snprintf(setting, sizeof setting, "strain %.0e, relaxed to %.0e", p.strain, p.tolerance);
       rows.push_back(stiff::accuracy_row(p.central ? "DEM probes, central" : "DEM probes, one-sided", setting,
-                                         since(t0), A, A_ref,
+                                         stiff::seconds_since(t0), A, A_ref,
                                          std::string("mu = 1") + (converged ? "" : ", relaxation NOT CONVERGED")));
     }
   }

@@ -3,7 +3,6 @@
 // at the cap kept sliding and, optionally, with the active-set iteration, sliding unloading,
 // sliding loading at other cap tolerances) and, optionally, the DEM probes (mu = 1 and the
 // checkpoint's mu, loading).
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -11,6 +10,7 @@
 #include <stdexcept>
 
 #include "apps/pipeline.hpp"
+#include "libstiff/stopwatch.hpp"
 #include "libdem/probe.hpp"
 #include "libdem/scene.hpp"
 #include "libdem/stages.hpp"
@@ -22,8 +22,8 @@ namespace granstiff::pipeline {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using stiff::Clock;
+using stiff::seconds_since;
 
 std::string tolerance_name(double tol) {
   if (tol == 0) return "flags";
@@ -46,6 +46,16 @@ CaseSpec static_case(std::string name, std::string contacts, std::string directi
 }
 
 }  // namespace
+
+dem::Engine probe_engine(const dem::Checkpoint& cp, const std::string& path, double mu) {
+  const dem::Scene scene = dem::parse_scene(cp.meta.scene_text, path + ":/parameters/scene");
+  dem::Engine engine = dem::make_engine(scene, cp.state);
+  if (mu > 0 && mu != cp.state.friction) {
+    engine.set_friction(mu);
+    engine.initialise_forces();
+  }
+  return engine;
+}
 
 std::vector<CaseSpec> case_list(const CaseSettings& s) {
   std::vector<CaseSpec> cases;
@@ -98,7 +108,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
     throw std::runtime_error(path + ": " + e.what());
   }
   if (base.n_contacts() == 0) throw std::runtime_error(path + ": the checkpoint holds no touching contact");
-  if (read_seconds) *read_seconds = since(t_read);
+  if (read_seconds) *read_seconds = seconds_since(t_read);
 
   std::vector<CaseResult> rows;
   std::optional<stiff::StaticSolveResult> sticking;  // the frozen solve (prestress terms on), once done
@@ -138,7 +148,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
         throw std::runtime_error(path + ": static solve " + spec.name + ": " + e.what());
       }
       if (o.contacts == stiff::ContactMode::frozen && o.geometric) sticking = r;
-      row.seconds = since(t0);
+      row.seconds = seconds_since(t0);
       row.A = r.A;
       row.report = stiff::report_json(r, path, 0.0);
       if (reuse) row.report["solve_reused_from"] = "frozen";
@@ -163,18 +173,13 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       row.t_factorisation = r.timings.analyse + r.timings.factorise;
       row.t_solves = r.timings.solve;
     } else {
-      const dem::Scene scene = dem::parse_scene(cp.meta.scene_text, path + ":/parameters/scene");
-      dem::Engine engine = dem::make_engine(scene, cp.state);
-      if (spec.mu > 0 && spec.mu != cp.state.friction) {
-        engine.set_friction(spec.mu);
-        engine.initialise_forces();
-      }
+      dem::Engine engine = probe_engine(cp, path, spec.mu);
       dem::ProbeSettings s;
       s.direction = dem::parse_probe_direction(spec.direction);
       s.strain = spec.strain;
       s.tolerance = settings.probe_tolerance;
       const dem::ProbeResult r = dem::run_probes(engine, s);
-      row.seconds = since(t0);
+      row.seconds = seconds_since(t0);
       row.A = r.A;
       row.report = stiff::tensor_report_json(r.A);
       row.report["method"] = "DEM probes";

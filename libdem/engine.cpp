@@ -113,6 +113,30 @@ void kick_particle(Particles& p, std::int64_t a, double half_dt, double alpha, b
     p.angular_velocity[a] += (half_dt / p.inertia[a]) * damped(p.torque[a], p.angular_velocity[a], alpha);
 }
 
+// The undamped half-kick (FIRE, plain Verlet) on raw views of the particle arrays: the same
+// arithmetic as kick_particle with alpha = 0, without its damping branch and without the reloads
+// of the vectors' data pointers that stores through std::vector otherwise cost.
+struct UndampedKick {
+  Vec3* v;
+  Vec3* w;  // spins only
+  const Vec3* f;
+  const Vec3* t;  // spins only
+  const double* m;
+  const double* I;
+  bool spins;
+
+  static UndampedKick of(Particles& p) {
+    const bool spins = p.rotates();
+    return {p.velocity.data(),  spins ? p.angular_velocity.data() : nullptr,
+            p.force.data(),     spins ? p.torque.data() : nullptr,
+            p.mass.data(),      p.inertia.data(), spins};
+  }
+  void operator()(std::int64_t a, double half_dt) const {
+    v[a] += (half_dt / m[a]) * f[a];
+    if (spins) w[a] += (half_dt / I[a]) * t[a];
+  }
+};
+
 }  // namespace
 
 double Engine::kick_damping() const {
@@ -124,18 +148,10 @@ void Engine::kick(double half_dt) {
   const double alpha = kick_damping();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const bool spins = p.rotates();
-  if (alpha == 0.0) {  // as in kick_and_drift: raw views, the same arithmetic
-    Vec3* v = p.velocity.data();
-    Vec3* w = spins ? p.angular_velocity.data() : nullptr;
-    const Vec3* f = p.force.data();
-    const Vec3* t = spins ? p.torque.data() : nullptr;
-    const double* m = p.mass.data();
-    const double* I = p.inertia.data();
+  if (alpha == 0.0) {
+    const UndampedKick kick = UndampedKick::of(p);
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::int64_t a = 0; a < n; ++a) {
-      v[a] += (half_dt / m[a]) * f[a];
-      if (spins) w[a] += (half_dt / I[a]) * t[a];
-    }
+    for (std::int64_t a = 0; a < n; ++a) kick(a, half_dt);
     return;
   }
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
@@ -156,23 +172,16 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
   const bool listed = at_build.size() == p.size();
   double max_disp2 = 0;
   if (alpha == 0.0 && listed) {
-    // The common case (FIRE, or undamped Verlet) with raw views: the same arithmetic as below,
-    // without the damping branches and the reloads of the vectors' data pointers that the stores
-    // through p.velocity and p.position otherwise cost.
-    Vec3* v = p.velocity.data();
-    Vec3* w = spins ? p.angular_velocity.data() : nullptr;
+    // The common case (FIRE, or undamped Verlet) on raw views: the same arithmetic as below.
+    const UndampedKick kick = UndampedKick::of(p);
     Vec3* x = p.position.data();
-    const Vec3* f = p.force.data();
-    const Vec3* t = spins ? p.torque.data() : nullptr;
-    const double* m = p.mass.data();
-    const double* I = p.inertia.data();
+    const Vec3* v = p.velocity.data();
     const Vec3* x0 = at_build.data();
     const double half_dt = 0.5 * dt;
     const Mat3 Hc = H, Hi = H_inv;
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
     for (std::int64_t a = 0; a < n; ++a) {
-      v[a] += (half_dt / m[a]) * f[a];
-      if (spins) w[a] += (half_dt / I[a]) * t[a];
+      kick(a, half_dt);
       x[a] += dt * (Hi * v[a]);
       max_disp2 = std::max(max_disp2, (Hc * (x[a] - x0[a])).squaredNorm());
     }
