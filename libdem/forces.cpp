@@ -65,8 +65,33 @@ void row_major(const Mat3& m, double* out) {
     for (int b = 0; b < 3; ++b) out[3 * a + b] = m(a, b);
 }
 
+// The sweep's per-particle records (sweep::Input::grain): copies of the particle arrays, so
+// every value the kernels read is the same double.
+int fill_grain_records(const Particles& p, bool friction, std::vector<ForceWorkspace::PairRecord>& lines) {
+  const int stride = friction ? 16 : 4;
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  lines.resize(static_cast<std::size_t>((n * stride + 7) / 8));
+  double* g = lines.empty() ? nullptr : lines.data()->v;
+#pragma omp parallel for schedule(static) if (n > parallel_threshold)
+  for (std::int64_t a = 0; a < n; ++a) {
+    double* r = g + stride * a;
+    for (int c = 0; c < 3; ++c) r[c] = p.position[a][c];
+    r[3] = p.radius[a];
+    if (friction) {
+      for (int c = 0; c < 3; ++c) {
+        r[4 + c] = p.velocity[a][c];
+        r[8 + c] = p.angular_velocity[a][c];
+      }
+      r[7] = 0.0;
+      for (int c = 11; c < 16; ++c) r[c] = 0.0;
+    }
+  }
+  return stride;
+}
+
 sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                         State& s, std::vector<ForceWorkspace::PairRecord>& records) {
+                         State& s, ForceWorkspace& workspace, bool friction) {
+  std::vector<ForceWorkspace::PairRecord>& records = workspace.record;
   Particles& p = s.particles;
   PairForces& f = s.pair_forces;
   ContactHistory& h = s.history;
@@ -75,10 +100,8 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   in.first = s.pairs.first.data();
   in.second = s.pairs.second.data();
   in.shift = raw(s.pairs.shift);
-  in.position = raw(p.position);
-  in.velocity = raw(p.velocity);
-  in.angular_velocity = raw(p.angular_velocity);
-  in.radius = p.radius.data();
+  in.grain_stride = fill_grain_records(p, friction, workspace.grain);
+  in.grain = workspace.grain.empty() ? nullptr : workspace.grain.data()->v;
   in.force = raw(f.force);
   in.normal = raw(f.normal);
   in.normal_force = f.normal_force.data();
@@ -128,8 +151,8 @@ Mat3 virial_in_adjacency_order(const State& state) {
 // bitwise the virial_in_adjacency_order() part of the chunk (independent of the thread count
 // and of the kernel). A pair list not so grouped (none is built) has its virial summed after.
 ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                       State& state, std::vector<ForceWorkspace::PairRecord>& records, bool friction) {
-  const sweep::Input in = sweep_input(law, cell_increment, dt, state, records);
+                       State& state, ForceWorkspace& workspace, bool friction) {
+  const sweep::Input in = sweep_input(law, cell_increment, dt, state, workspace, friction);
   const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
   // Without friction the cell's motion does not enter (no tangential slip).
   const bool cell_moves = friction && cell_increment != Mat3::Zero();
@@ -216,7 +239,7 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
                       State& state, ForceWorkspace& workspace) {
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
   if constexpr (Friction) workspace.record.resize(state.pairs.size());
-  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace.record, Friction);
+  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace, Friction);
   gather<Friction>(state, workspace.record);
   return s;
 }

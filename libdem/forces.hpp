@@ -29,6 +29,9 @@ struct ForceWorkspace {
     double v[8];
   };
   std::vector<PairRecord> record;
+  // Per particle, what the pair sweep reads of it, in 64-byte lines (sweep::Input::grain): two
+  // lines with friction (s, R, v, w), half a line without (s, R).
+  std::vector<PairRecord> grain;
 };
 
 // Positions and cell in `state` are those at the END of the increment; the motion over the

@@ -21,12 +21,13 @@ struct Input {
   const std::int32_t* first;
   const std::int32_t* second;
   const std::int32_t* shift;
-  // Per particle (3 doubles each, x y z): reduced position, velocity, angular velocity (friction
-  // only), and the radius.
-  const double* position;
-  const double* velocity;
-  const double* angular_velocity;
-  const double* radius;
+  // Per particle, one record of grain_stride doubles (64-byte aligned): reduced position s
+  // (3), radius; with friction (stride 16) also velocity (3), 0, angular velocity (3), 0 x 5.
+  // Frictionless, stride 4. Rows the wide kernels load whole and transpose: a pack of pairs
+  // reads each particle's record in one or two cache lines, instead of one gather per
+  // component (23 per pack of 8 pairs, slow on AMD).
+  const double* grain;
+  int grain_stride;
   // Per pair outputs: state.pair_forces (3 doubles for vectors) ...
   double* force;
   double* normal;

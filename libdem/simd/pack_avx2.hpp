@@ -19,9 +19,29 @@ struct Avx2Pack {
   static I load_index(const std::int32_t* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
   static I times3(I i) { return _mm_add_epi32(_mm_slli_epi32(i, 1), i); }
   static D gather(const double* base, I idx) { return _mm256_i32gather_pd(base, idx, 8); }
-  static D shift(const std::int32_t* shifts, std::int64_t k, int c) {
-    const __m128i idx = _mm_add_epi32(_mm_setr_epi32(0, 3, 6, 9), _mm_set1_epi32(c));
-    return _mm256_cvtepi32_pd(_mm_i32gather_epi32(reinterpret_cast<const int*>(shifts + 3 * k), idx, 4));
+  static void shift3(const std::int32_t* shifts, std::int64_t k, D& x, D& y, D& z) {
+    const std::int32_t* s = shifts + 3 * k;
+    x = _mm256_cvtepi32_pd(_mm_setr_epi32(s[0], s[3], s[6], s[9]));
+    y = _mm256_cvtepi32_pd(_mm_setr_epi32(s[1], s[4], s[7], s[10]));
+    z = _mm256_cvtepi32_pd(_mm_setr_epi32(s[2], s[5], s[8], s[11]));
+  }
+  // Columns 0..N-1 (N = 4 or 8) of the records of particles idx[0..3], `stride` doubles apart:
+  // row loads and 4 x 4 transposes, no gathers.
+  template <int N>
+  static void columns(const double* base, int stride, const std::int32_t* idx, D (&c)[N]) {
+    static_assert(N == 4 || N == 8);
+    const double* row[4];
+    for (int l = 0; l < 4; ++l) row[l] = base + static_cast<std::int64_t>(stride) * idx[l];
+    for (int h = 0; h < N / 4; ++h) {
+      const D r0 = _mm256_loadu_pd(row[0] + 4 * h), r1 = _mm256_loadu_pd(row[1] + 4 * h);
+      const D r2 = _mm256_loadu_pd(row[2] + 4 * h), r3 = _mm256_loadu_pd(row[3] + 4 * h);
+      const D t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+      const D t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+      c[4 * h] = _mm256_permute2f128_pd(t0, t2, 0x20);
+      c[4 * h + 1] = _mm256_permute2f128_pd(t1, t3, 0x20);
+      c[4 * h + 2] = _mm256_permute2f128_pd(t0, t2, 0x31);
+      c[4 * h + 3] = _mm256_permute2f128_pd(t1, t3, 0x31);
+    }
   }
   // 12 doubles x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3 <-> three packs: two blends and one
   // lane permute per pack.

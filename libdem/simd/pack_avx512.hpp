@@ -20,9 +20,43 @@ struct Avx512Pack {
   static I load_index(const std::int32_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
   static I times3(I i) { return _mm256_add_epi32(_mm256_slli_epi32(i, 1), i); }
   static D gather(const double* base, I idx) { return _mm512_i32gather_pd(idx, base, 8); }
-  static D shift(const std::int32_t* shifts, std::int64_t k, int c) {
-    const __m256i idx = _mm256_add_epi32(_mm256_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21), _mm256_set1_epi32(c));
-    return _mm512_cvtepi32_pd(_mm256_i32gather_epi32(reinterpret_cast<const int*>(shifts + 3 * k), idx, 4));
+  // The 24 int32 shifts of pairs k .. k + 7 (x y z each) from two loads and three permutes.
+  static void shift3(const std::int32_t* shifts, std::int64_t k, D& x, D& y, D& z) {
+    const __m512i a = _mm512_loadu_si512(shifts + 3 * k);
+    const __m512i b = _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(shifts + 3 * k + 16)));
+    auto component = [&](int c) {
+      const __m512i idx = _mm512_add_epi32(
+          _mm512_setr_epi32(0, 3, 6, 9, 12, 15, 18, 21, 0, 0, 0, 0, 0, 0, 0, 0), _mm512_set1_epi32(c));
+      return _mm512_cvtepi32_pd(_mm512_castsi512_si256(_mm512_permutex2var_epi32(a, idx, b)));
+    };
+    x = component(0);
+    y = component(1);
+    z = component(2);
+  }
+  // Columns 0..N-1 (N = 4 or 8) of the records of particles idx[0..7], `stride` doubles apart:
+  // row loads and a transpose, no gathers (slow on AMD).
+  template <int N>
+  static void columns(const double* base, int stride, const std::int32_t* idx, D (&c)[N]) {
+    static_assert(N == 4 || N == 8);
+    const double* row[8];
+    for (int l = 0; l < 8; ++l) row[l] = base + static_cast<std::int64_t>(stride) * idx[l];
+    if constexpr (N == 8) {
+      D r[8];
+      for (int l = 0; l < 8; ++l) r[l] = _mm512_loadu_pd(row[l]);
+      transpose(r, c);
+    } else {
+      // Rows l and l + 4 in the two halves of one register, then the 4 x 4 transpose in each.
+      D z[4];
+      for (int l = 0; l < 4; ++l)
+        z[l] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(row[l])), _mm256_loadu_pd(row[l + 4]), 1);
+      const D t0 = _mm512_unpacklo_pd(z[0], z[1]), t1 = _mm512_unpackhi_pd(z[0], z[1]);
+      const D t2 = _mm512_unpacklo_pd(z[2], z[3]), t3 = _mm512_unpackhi_pd(z[2], z[3]);
+      const __m512i low = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), high = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+      c[0] = _mm512_permutex2var_pd(t0, low, t2);
+      c[1] = _mm512_permutex2var_pd(t1, low, t3);
+      c[2] = _mm512_permutex2var_pd(t0, high, t2);
+      c[3] = _mm512_permutex2var_pd(t1, high, t3);
+    }
   }
   // 24 doubles x0 y0 z0 x1 ... z7 <-> three packs, by two-source permutes (no gathers, no
   // scatters, which are slow on AMD).
@@ -43,9 +77,9 @@ struct Avx512Pack {
     _mm512_storeu_pd(p + 8, _mm512_permutex2var_pd(tb, _mm512_setr_epi64(10, 1, 2, 11, 4, 5, 12, 7), z));
     _mm512_storeu_pd(p + 16, _mm512_permutex2var_pd(tc, _mm512_setr_epi64(0, 13, 2, 3, 14, 5, 6, 15), z));
   }
-  // Eight records of 8 doubles from 8 packs (an 8 x 8 transpose): unpack pairs of columns,
-  // then gather 128-bit blocks twice.
-  static void store_records(double* p, const D (&c)[8]) {
+  // An 8 x 8 transpose: out[a] lane b = in[b] lane a. Unpack pairs of rows, then gather
+  // 128-bit blocks twice.
+  static void transpose(const D (&c)[8], D (&out)[8]) {
     D t[8], u[8];
     for (int a = 0; a < 4; ++a) {
       t[2 * a] = _mm512_unpacklo_pd(c[2 * a], c[2 * a + 1]);      // pairs 0 2 4 6 of cols 2a, 2a+1
@@ -61,9 +95,15 @@ struct Avx512Pack {
     for (int o = 0; o < 2; ++o)
       for (int s = 0; s < 2; ++s) {
         const int pair = o + 2 * s;
-        _mm512_storeu_pd(p + 8 * pair, _mm512_shuffle_f64x2(u[2 * o + s], u[4 + 2 * o + s], 0x88));
-        _mm512_storeu_pd(p + 8 * (pair + 4), _mm512_shuffle_f64x2(u[2 * o + s], u[4 + 2 * o + s], 0xDD));
+        out[pair] = _mm512_shuffle_f64x2(u[2 * o + s], u[4 + 2 * o + s], 0x88);
+        out[pair + 4] = _mm512_shuffle_f64x2(u[2 * o + s], u[4 + 2 * o + s], 0xDD);
       }
+  }
+  // Eight records of 8 doubles from 8 packs: record l is lane l of c[0..7].
+  static void store_records(double* p, const D (&c)[8]) {
+    D rows[8];
+    transpose(c, rows);
+    for (int l = 0; l < 8; ++l) _mm512_storeu_pd(p + 8 * l, rows[l]);
   }
   static void store_flags(std::uint8_t* p, M m) {
     for (int l = 0; l < W; ++l) p[l] = (m >> l) & 1u;

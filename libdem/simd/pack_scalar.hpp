@@ -21,8 +21,19 @@ struct ScalarPack {
   static I load_index(const std::int32_t* p) { return *p; }
   static I times3(I i) { return 3 * i; }
   static D gather(const double* base, I idx) { return base[idx]; }
-  // Component c of the integer periodic shifts of pairs k.. (3 per pair), as doubles.
-  static D shift(const std::int32_t* shifts, std::int64_t k, int c) { return static_cast<double>(shifts[3 * k + c]); }
+  // The integer periodic shifts of pairs k.. (3 per pair), as doubles.
+  static void shift3(const std::int32_t* shifts, std::int64_t k, D& x, D& y, D& z) {
+    x = static_cast<double>(shifts[3 * k]);
+    y = static_cast<double>(shifts[3 * k + 1]);
+    z = static_cast<double>(shifts[3 * k + 2]);
+  }
+  // N consecutive doubles of the record of particle idx[0] (records `stride` doubles apart):
+  // column c of the rows the wide packs transpose.
+  template <int N>
+  static void columns(const double* base, int stride, const std::int32_t* idx, D (&c)[N]) {
+    const double* row = base + static_cast<std::int64_t>(stride) * idx[0];
+    for (int f = 0; f < N; ++f) c[f] = row[f];
+  }
   // W consecutive (x, y, z) triples to three packs and back.
   static void load3(const double* p, D& x, D& y, D& z) { x = p[0]; y = p[1]; z = p[2]; }
   static void store3(double* p, D x, D y, D z) { p[0] = x; p[1] = y; p[2] = z; }

@@ -41,9 +41,6 @@ template <class P> inline V3<P> load3(const double* p) {
   return v;
 }
 template <class P> inline void store3(double* p, const V3<P>& v) { P::store3(p, v.x, v.y, v.z); }
-template <class P> inline V3<P> gather3(const double* base, typename P::I idx3) {
-  return {P::gather(base, idx3), P::gather(base + 1, idx3), P::gather(base + 2, idx3)};
-}
 
 // A 3 x 3 matrix broadcast to every lane; m v sums each row left to right, as Eigen's
 // fixed-size product does.
@@ -120,13 +117,17 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
                      double (&virial)[9]) {
   using D = typename P::D;
   using M = typename P::M;
-  const typename P::I i = P::load_index(in.first + k), j = P::load_index(in.second + k);
-  const typename P::I i3 = P::times3(i), j3 = P::times3(j);
-  const V3<P> shift{P::shift(in.shift, k, 0), P::shift(in.shift, k, 1), P::shift(in.shift, k, 2)};
-  const V3<P> ds = (gather3<P>(in.position, j3) + shift) - gather3<P>(in.position, i3);
+  // Both particles' records (pair_sweep.hpp): s, R and, with friction, v and w, by row loads
+  // and transposes.
+  D gi[Friction ? 8 : 4], gj[Friction ? 8 : 4];
+  P::columns(in.grain, in.grain_stride, in.first + k, gi);
+  P::columns(in.grain, in.grain_stride, in.second + k, gj);
+  V3<P> shift;
+  P::shift3(in.shift, k, shift.x, shift.y, shift.z);
+  const V3<P> ds = (V3<P>{gj[0], gj[1], gj[2]} + shift) - V3<P>{gi[0], gi[1], gi[2]};
   const V3<P> l = c.H * ds;
   const D r = P::sqrt(dot(l, l));
-  const D Ri = P::gather(in.radius, i), Rj = P::gather(in.radius, j);
+  const D Ri = gi[3], Rj = gj[3];
   const D overlap = (Ri + Rj) - r;
   const M touching = P::gt(overlap, c.zero);
   const V3<P> n{l.x / r, l.y / r, l.z / r};
@@ -138,13 +139,16 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   const V3<P> none{c.zero, c.zero, c.zero};
   if constexpr (Friction) {
     const D K_T = c.tangential_stiffness_factor * a;
-    const V3<P> v_i = gather3<P>(in.velocity, i3), v_j = gather3<P>(in.velocity, j3);
+    const V3<P> v_i{gi[4], gi[5], gi[6]}, v_j{gj[4], gj[5], gj[6]};
     const V3<P> v_rel = v_j - v_i;
     V3<P> dl;
     if constexpr (CellMoves) dl = (c.cell_increment * ds - c.dH_Hinv_dt * v_rel) + scaled(c.dt, v_rel);
     else dl = scaled(c.dt, v_rel);
     const D arm_i = Ri - c.half * overlap, arm_j = Rj - c.half * overlap;
-    const V3<P> w_i = gather3<P>(in.angular_velocity, i3), w_j = gather3<P>(in.angular_velocity, j3);
+    D wi[4], wj[4];
+    P::columns(in.grain + 8, in.grain_stride, in.first + k, wi);
+    P::columns(in.grain + 8, in.grain_stride, in.second + k, wj);
+    const V3<P> w_i{wi[0], wi[1], wi[2]}, w_j{wj[0], wj[1], wj[2]};
     const V3<P> spin = scaled(arm_i, w_i) + scaled(arm_j, w_j);
     const V3<P> slip = dl - scaled(c.dt, cross(spin, n));
     const D twist = c.half_dt * dot(w_i + w_j, n);
