@@ -16,6 +16,7 @@
 // The stored force is carried objectively when the contact frame turns (carry_tangential).
 #include <cmath>
 
+#include "libdem/twist_series.hpp"
 #include "libdem/vec.hpp"
 
 namespace dem {
@@ -73,8 +74,8 @@ struct HertzMindlin {
     // sin and a cos per contact per step.
     const double t2 = twist * twist;
     const bool small = t2 < 1e-6;
-    const double ct = small ? 1.0 - 0.5 * t2 + t2 * t2 / 24.0 : std::cos(twist);
-    const double st = small ? twist * (1.0 - t2 / 6.0 + t2 * t2 / 120.0) : std::sin(twist);
+    const double ct = small ? 1.0 - 0.5 * t2 + t2 * t2 * twist_series_inv24 : std::cos(twist);
+    const double st = small ? twist * (1.0 - t2 * twist_series_inv6 + t2 * t2 * twist_series_inv120) : std::sin(twist);
     f = f * ct + n_new.cross(f) * st;  // f is perpendicular to n_new
   }
   return f;

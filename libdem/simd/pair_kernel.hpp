@@ -16,6 +16,7 @@
 // between the differently compiled TUs).
 #include "libdem/pair_sweep.hpp"
 #include "libdem/simd/pack_scalar.hpp"
+#include "libdem/twist_series.hpp"
 
 namespace dem::sweep {
 
@@ -64,12 +65,13 @@ template <class P>
 struct Constants {
   M3<P> H, cell_increment, dH_Hinv_dt;
   typename P::D dt, half_dt, normal_force_factor, normal_stiffness_factor,
-      tangential_stiffness_factor, friction, zero, half, one;
+      tangential_stiffness_factor, friction, zero, half, one, inv6, inv24, inv120;
   static Constants of(const Input& in) {
     return {M3<P>::of(in.H), M3<P>::of(in.cell_increment), M3<P>::of(in.dH_Hinv_dt),
             P::set1(in.dt), P::set1(0.5 * in.dt), P::set1(in.normal_force_factor),
             P::set1(in.normal_stiffness_factor), P::set1(in.tangential_stiffness_factor),
-            P::set1(in.friction), P::set1(0.0), P::set1(0.5), P::set1(1.0)};
+            P::set1(in.friction), P::set1(0.0), P::set1(0.5), P::set1(1.0),
+            P::set1(twist_series_inv6), P::set1(twist_series_inv24), P::set1(twist_series_inv120)};
   }
 };
 
@@ -89,8 +91,8 @@ inline V3<P> carry(const Constants<P>& c, const V3<P>& ft, const V3<P>& n_old, c
   V3<P> f = (scaled(ft, cosine) + cross(k, ft)) + scaled(k, dot(k, ft) / (c.one + cosine));
   f = f - scaled(n_new, dot(n_new, f));
   const D t2 = twist * twist;
-  D ct = (c.one - c.half * t2) + t2 * t2 / P::set1(24.0);
-  D st = twist * ((c.one - t2 / P::set1(6.0)) + t2 * t2 / P::set1(120.0));
+  D ct = (c.one - c.half * t2) + t2 * t2 * c.inv24;
+  D st = twist * ((c.one - t2 * c.inv6) + t2 * t2 * c.inv120);
   const typename P::M turns = P::ne(twist, c.zero);
   const typename P::M large = P::but_not(turns, P::lt(t2, P::set1(1e-6)));
   if (P::any(large)) [[unlikely]] {
@@ -130,7 +132,8 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   const D Ri = gi[3], Rj = gj[3];
   const D overlap = (Ri + Rj) - r;
   const M touching = P::gt(overlap, c.zero);
-  const V3<P> n{l.x / r, l.y / r, l.z / r};
+  // One division for the three components (the divider is the sweep's narrowest unit).
+  const V3<P> n = scaled(l, c.one / r);
   const D R_eff = Ri * Rj / (Ri + Rj);
   const D a = P::sqrt(R_eff * overlap);  // NaN where not touching: discarded below
   const D f_N = c.normal_force_factor * a * overlap;
@@ -160,7 +163,7 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     const D limit = c.friction * f_N;
     const D mag2 = dot(ft, ft);
     const M sliding = P::both(touching, P::gt(mag2, limit * limit));
-    ft = select<P>(sliding, scaled(ft, limit / P::sqrt(mag2)), ft);
+    if (P::any(sliding)) ft = select<P>(sliding, scaled(ft, limit / P::sqrt(mag2)), ft);
     F = F + ft;
     store3(in.tangential_force + 3 * k, select<P>(touching, ft, none));
     store3(in.history_normal + 3 * k, select<P>(touching, n, none));
