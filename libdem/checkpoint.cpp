@@ -199,6 +199,7 @@ void validate_scalars(const State& s) {
 }
 
 void validate_state(const State& s) {
+  expect_pair_forces(s, "checkpoint");
   validate_particles(s.particles);
   validate_cell(s);
   validate_pairs(s);

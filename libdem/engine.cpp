@@ -54,6 +54,20 @@ Engine::Engine(EngineSettings settings, State state)
   stress_ = contact_stress(state_);
 }
 
+const State& Engine::state() const {
+  if (pair_forces_deferred_) {
+    // Only the derived pair_forces change: the state's content is what it was (logically const).
+    fill_pair_forces(law_, const_cast<State&>(state_), workspace_);
+    pair_forces_deferred_ = false;
+  }
+  return state_;
+}
+
+State& Engine::mutable_state() {
+  state();
+  return state_;
+}
+
 void Engine::rebuild_pairs() {
   PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
   if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
@@ -62,6 +76,7 @@ void Engine::rebuild_pairs() {
 }
 
 void Engine::set_friction(double mu) {
+  state();  // deferred pair forces belong to the old law
   state_.friction = mu;
   law_ = HertzMindlin::of(settings_.material, mu);
   if (mu > 0 && !state_.particles.rotates()) {
@@ -76,6 +91,7 @@ void Engine::set_friction(double mu) {
 }
 
 void Engine::initialise_forces() {
+  pair_forces_deferred_ = false;
   const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_, workspace_);
   stress_ = s.stress;
   update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
@@ -251,7 +267,8 @@ void Engine::advance(const Mat3& D) {
   const double max_disp2 = kick_and_drift(dt, state_.cell.H.inverse());
   const bool listed = state_.pairs.position_at_build.size() == state_.particles.size();
   if (!listed || needs_rebuild(state_.pairs, max_disp2, state_.cell)) rebuild_pairs();
-  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_);
+  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_, PairForceOutput::deferred);
+  pair_forces_deferred_ = law_.friction > 0.0;
   stress_ = s.stress;
   kick(0.5 * dt);
   if (settings_.relaxation == Relaxation::fire) fire_mix();

@@ -46,8 +46,16 @@ class Engine {
   // Forces from the current positions with no motion (a fresh state, or after set_friction).
   void initialise_forces();
 
-  const State& state() const { return state_; }
-  State& mutable_state() { return state_; }
+  // The complete state. A step leaves the per-pair forces (state.pair_forces) to be computed
+  // when asked for (fill_pair_forces: bitwise what the step would have stored, at the cost of
+  // a fifth of a step), so these fill them first if a step has run since; a reference kept
+  // across steps sees them empty (size 0) until then, never stale.
+  const State& state() const;
+  State& mutable_state();
+  // The same without filling the pair forces (state.pair_forces may be empty and flagged
+  // deferred, and reading them throws): for what a caller reads every step, such as counters,
+  // the time step or the history's sliding flags.
+  const State& state_without_pair_forces() const { return state_; }
   const EngineSettings& settings() const { return settings_; }
   const HertzMindlin& law() const { return law_; }
   // Love–Weber contact stress of the last force evaluation (what the servo sees).
@@ -69,7 +77,10 @@ class Engine {
   double min_mass_ = 0, min_radius_ = 0;
   Mat3 stress_ = Mat3::Zero();
   std::int64_t rebuilds_ = 0;
-  ForceWorkspace workspace_;  // scratch of the force routine, reused across steps (no state)
+  // Scratch of the force routine, reused across steps (no state); mutable with the flag below:
+  // state() const fills the deferred pair forces.
+  mutable ForceWorkspace workspace_;
+  mutable bool pair_forces_deferred_ = false;
 };
 
 }  // namespace dem

@@ -19,11 +19,22 @@ namespace {
 constexpr std::int64_t stress_chunk = 1024;
 
 void resize_pair_forces(PairForces& pf, std::size_t n) {
+  pf.deferred = false;
   pf.force.resize(n);
   pf.normal.resize(n);
   pf.normal_force.resize(n);
   pf.overlap.resize(n);
   pf.distance.resize(n);
+}
+
+// Empty, keeping the memory for the next fill.
+void clear_pair_forces(PairForces& pf) {
+  pf.deferred = true;
+  pf.force.clear();
+  pf.normal.clear();
+  pf.normal_force.clear();
+  pf.overlap.clear();
+  pf.distance.clear();
 }
 
 // The kernel the pair sweep runs on: the widest instruction set this CPU has, unless a test or
@@ -123,45 +134,14 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   return in;
 }
 
-// The Love–Weber virial in its fixed order: each pair once, by its `first`, in adjacency order,
-// summed per chunk of stress_chunk particles, the chunks in order. contact_stress() and, when
-// the pairs are not grouped by `first`, pair_pass() use it; otherwise the kernels sum in this
-// very order as they go.
-Mat3 virial_in_adjacency_order(const State& state) {
-  const PairList& pairs = state.pairs;
-  const PairForces& pf = state.pair_forces;
-  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
-  Mat3 virial = Mat3::Zero();
-  for (std::int64_t c = 0; c * stress_chunk < n; ++c) {
-    Mat3 part = Mat3::Zero();
-    for (std::int64_t a = c * stress_chunk; a < std::min(n, (c + 1) * stress_chunk); ++a)
-      for (std::int32_t e = pairs.adjacency_offset[a]; e < pairs.adjacency_offset[a + 1]; ++e) {
-        const std::int32_t k = pairs.adjacency[e] >> 1;
-        if ((pairs.adjacency[e] & 1) || pf.overlap[k] <= 0.0) continue;
-        part.noalias() += (pf.distance[k] * pf.force[k]) * pf.normal[k].transpose();
-      }
-    virial += part;
-  }
-  return virial;
-}
-
-// Pass 1, over pairs in order. build_pairs emits the pairs grouped by `first` in increasing
-// order, so each particle's pairs as `first` are a range of k in adjacency order, and the pairs
-// of a chunk of stress_chunk particles one range: the kernel's running sum over that range is
-// bitwise the virial_in_adjacency_order() part of the chunk (independent of the thread count
-// and of the kernel). A pair list not so grouped (none is built) has its virial summed after.
-ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                       State& state, ForceWorkspace& workspace, bool friction) {
-  const sweep::Input in = sweep_input(law, cell_increment, dt, state, workspace, friction);
-  const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
-  // Without friction the cell's motion does not enter (no tangential slip).
-  const bool cell_moves = friction && cell_increment != Mat3::Zero();
+// The pair ranges the sweep's chunks take: chunk c, the pairs whose `first` is in
+// [c, c + 1) * stress_chunk (build_pairs groups the pairs by `first`, so each is one k range);
+// a pair list not so grouped (none is built) in equal shares. Independent of the thread count.
+std::vector<std::int64_t> chunk_bounds(const State& state) {
   const std::vector<std::int32_t>& first = state.pairs.first;
   const bool grouped = std::is_sorted(first.begin(), first.end());
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
-  const std::int64_t n_chunks = (n + stress_chunk - 1) / stress_chunk;
-  // Chunk c's pairs: those whose `first` is in [c, c + 1) * stress_chunk (not grouped: equal
-  // shares).
+  const std::int64_t n_chunks = std::max<std::int64_t>(1, (n + stress_chunk - 1) / stress_chunk);
   const std::int64_t n_pairs = static_cast<std::int64_t>(first.size());
   std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1, n_pairs);
   bounds[0] = 0;
@@ -169,6 +149,51 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
     bounds[static_cast<std::size_t>(c)] =
         grouped ? std::lower_bound(first.begin(), first.end(), c * stress_chunk) - first.begin()
                 : c * n_pairs / n_chunks;
+  return bounds;
+}
+
+// The Love–Weber virial summed exactly as the sweep sums it (pair_kernel.hpp, Virial): per
+// chunk, eight interleaved partial sums over the range's whole octets, added in lane order, then
+// the remaining pairs one after the other; the chunks in order. contact_stress() uses it, so a
+// restarted engine sees bitwise the stress the uninterrupted one saw.
+Mat3 virial_in_kernel_order(const State& state) {
+  const PairForces& pf = state.pair_forces;
+  const std::vector<std::int64_t> bounds = chunk_bounds(state);
+  Mat3 virial = Mat3::Zero();
+  for (std::size_t c = 0; c + 1 < bounds.size(); ++c) {
+    const std::int64_t begin = bounds[c], end = bounds[c + 1];
+    const std::int64_t octets_end = begin + (end - begin) / 8 * 8;
+    double lane[8][9] = {}, tail[9] = {};
+    for (std::int64_t k = begin; k < end; ++k) {
+      double* sum = k < octets_end ? lane[(k - begin) % 8] : tail;
+      const std::size_t q = static_cast<std::size_t>(k);
+      for (int e = 0; e < 9; ++e)
+        sum[e] = sum[e] + (pf.distance[q] * pf.force[q][e / 3]) * pf.normal[q][e % 3];
+    }
+    Mat3 part;
+    for (int e = 0; e < 9; ++e) {
+      double total = 0.0;
+      for (int l = 0; l < 8; ++l) total = total + lane[l][e];
+      part(e / 3, e % 3) = total + tail[e];
+    }
+    virial += part;
+  }
+  return virial;
+}
+
+// Pass 1, over pairs in order, in chunks (chunk_bounds); the kernels sum each chunk's virial as
+// virial_in_kernel_order() does, so the stress is bitwise the same for any thread count and any
+// kernel.
+ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, double dt,
+                       State& state, ForceWorkspace& workspace, bool friction, bool defer_pair_forces) {
+  sweep::Input in = sweep_input(law, cell_increment, dt, state, workspace, friction);
+  if (defer_pair_forces) in.force = in.normal = in.normal_force = in.overlap = in.distance = nullptr;
+  const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
+  // Without friction the cell's motion does not enter (no tangential slip).
+  const bool cell_moves = friction && cell_increment != Mat3::Zero();
+  const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
+  const std::vector<std::int64_t> bounds = chunk_bounds(state);
+  const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
   double kn_max = 0, kt_max = 0;
 #pragma omp parallel for schedule(static) reduction(max : kn_max, kt_max) if (n > parallel_threshold)
@@ -180,10 +205,7 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
     kt_max = std::max(kt_max, r.max_tangential_stiffness);
   }
   Mat3 virial = Mat3::Zero();
-  if (grouped)
-    for (const Mat3& v : partial) virial += v;
-  else
-    virial = virial_in_adjacency_order(state);
+  for (const Mat3& v : partial) virial += v;
   return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume()};
 }
 
@@ -236,10 +258,10 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
 // One kernel per scene kind, chosen once: a frictionless scene never touches history or spins.
 template <bool Friction>
 ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                      State& state, ForceWorkspace& workspace) {
+                      State& state, ForceWorkspace& workspace, bool defer_pair_forces) {
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
   if constexpr (Friction) workspace.record.resize(state.pairs.size());
-  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace, Friction);
+  const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace, Friction, Friction && defer_pair_forces);
   gather<Friction>(state, workspace.record);
   return s;
 }
@@ -253,9 +275,11 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 }
 
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                             State& state, ForceWorkspace& workspace) {
+                             State& state, ForceWorkspace& workspace, PairForceOutput output) {
   const std::size_t n_pairs = state.pairs.size();
-  resize_pair_forces(state.pair_forces, n_pairs);
+  const bool defer = output == PairForceOutput::deferred && law.friction > 0.0;
+  if (defer) clear_pair_forces(state.pair_forces);  // none from here until fill_pair_forces
+  else resize_pair_forces(state.pair_forces, n_pairs);
   Particles& p = state.particles;
   p.force.resize(p.size());
   const bool friction = law.friction > 0.0;
@@ -267,16 +291,34 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
       state.history.normal.assign(n_pairs, Vec3::Zero());
       state.history.sliding.assign(n_pairs, 0);
     }
-    return evaluate<true>(law, cell_increment, dt, state, workspace);
+    return evaluate<true>(law, cell_increment, dt, state, workspace, defer);
   }
-  return evaluate<false>(law, cell_increment, dt, state, workspace);
+  return evaluate<false>(law, cell_increment, dt, state, workspace, false);
+}
+
+void fill_pair_forces(const HertzMindlin& law, State& state, ForceWorkspace& workspace) {
+  resize_pair_forces(state.pair_forces, state.pairs.size());
+  state.pair_forces.deferred = false;
+  const bool friction = law.friction > 0.0;
+  const sweep::Input in = sweep_input(law, Mat3::Zero(), 0.0, state, workspace, friction);
+  sweep::PairForcesKernel kernel = sweep::pair_forces_scalar;
+  switch (current_kernel().load(std::memory_order_relaxed)) {
+    case ForceKernel::avx512: kernel = sweep::pair_forces_avx512; break;
+    case ForceKernel::avx2: kernel = sweep::pair_forces_avx2; break;
+    default: break;
+  }
+  const std::int64_t n_pairs = static_cast<std::int64_t>(state.pairs.size());
+  constexpr std::int64_t block = 4096;
+#pragma omp parallel for schedule(static) if (n_pairs > 8 * parallel_threshold)
+  for (std::int64_t b = 0; b < n_pairs; b += block) kernel(in, b, std::min(n_pairs, b + block), friction);
 }
 
 Mat3 contact_stress(const State& state) {
   // The order pair_pass() sums in, so a restarted engine sees bitwise the stress the
   // uninterrupted one saw.
+  expect_pair_forces(state, "contact_stress");
   if (state.pair_forces.overlap.size() != state.pairs.size()) return Mat3::Zero();  // not evaluated yet
-  const Mat3 virial = virial_in_adjacency_order(state);
+  const Mat3 virial = virial_in_kernel_order(state);
   return -0.5 * (virial + virial.transpose()) / state.cell.volume();
 }
 

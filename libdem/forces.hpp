@@ -41,9 +41,21 @@ struct ForceWorkspace {
 // is computed and no torque is written.
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state);
+// Whether an evaluation fills state.pair_forces. With friction the DEM step does not need them
+// (the gather reads its own per-pair record): `deferred` leaves state.pair_forces empty, and
+// fill_pair_forces computes them later, when something reads them (Engine::state()). Without
+// friction they are always filled (the gather reads the pair forces).
+enum class PairForceOutput { filled, deferred };
+
 // The same with caller-owned scratch memory (the engine keeps one across steps).
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                             State& state, ForceWorkspace& workspace);
+                             State& state, ForceWorkspace& workspace,
+                             PairForceOutput output = PairForceOutput::filled);
+
+// state.pair_forces from the current positions and tangential history: bitwise what the last
+// evaluate_forces would have stored (the history it left holds each touching pair's f_T, and
+// F = f_N n + f_T). The state must be the one that evaluation left (positions unchanged since).
+void fill_pair_forces(const HertzMindlin& law, State& state, ForceWorkspace& workspace);
 
 // The instruction set of the pair sweep (libdem/pair_sweep.hpp). By default the widest this CPU
 // has, or GRANSTIFF_FORCE_KERNEL=scalar|avx2|avx512 from the environment. Every kernel computes

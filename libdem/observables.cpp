@@ -13,6 +13,7 @@ bool touching(const PairForces& pf, std::size_t k) { return pf.overlap[k] > 0.0;
 }  // namespace
 
 std::vector<std::uint8_t> find_rattlers(const State& state, int min_contacts) {
+  expect_pair_forces(state, "find_rattlers");
   const std::size_t n = state.particles.size();
   const PairList& pairs = state.pairs;
   const PairForces& pf = state.pair_forces;
@@ -41,6 +42,7 @@ std::vector<std::uint8_t> find_rattlers(const State& state, int min_contacts) {
 int rattler_min_contacts(const State& state) { return state.friction > 0 ? 2 : 4; }
 
 Observables measure(const State& state) {
+  expect_pair_forces(state, "measure");
   Observables o;
   o.step = state.step;
   o.time = state.time;
@@ -113,6 +115,7 @@ Observables measure(const State& state) {
 }
 
 double overlap_volume_strain(const State& state) {
+  expect_pair_forces(state, "overlap_volume_strain");
   const PairForces& pf = state.pair_forces;
   double overlap = 0, diameter = 0;
   std::int64_t n = 0;

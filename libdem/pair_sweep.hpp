@@ -28,7 +28,8 @@ struct Input {
   // component (23 per pack of 8 pairs, slow on AMD).
   const double* grain;
   int grain_stride;
-  // Per pair outputs: state.pair_forces (3 doubles for vectors) ...
+  // Per pair outputs: state.pair_forces (3 doubles for vectors; with friction, null when they are
+  // left to pair_forces_*, the gather reading the record instead) ...
   double* force;
   double* normal;
   double* normal_force;
@@ -56,7 +57,8 @@ struct Input {
 };
 
 // What one range of pairs gives back: the virial, (a, b) at 3a + b, the sum of (|l| F_a) n_b
-// over the range in pair order, and the largest stiffnesses of touching pairs.
+// over the range (in eight interleaved partial sums, pair_kernel.hpp's Virial, the same in
+// every kernel), and the largest stiffnesses of touching pairs.
 struct ChunkResult {
   double virial[9];
   double max_normal_stiffness;
@@ -71,6 +73,14 @@ using Kernel = void (*)(const Input&, std::int64_t begin, std::int64_t end, bool
 void sweep_scalar(const Input&, std::int64_t, std::int64_t, bool, bool, ChunkResult&);
 void sweep_avx2(const Input&, std::int64_t, std::int64_t, bool, bool, ChunkResult&);
 void sweep_avx512(const Input&, std::int64_t, std::int64_t, bool, bool, ChunkResult&);
+
+// Fills the pair-force outputs of pairs [begin, end) from the positions and, with friction, the
+// tangential history the last sweep stored: bitwise what that sweep would have written. Reads
+// grain, shift, tangential_force; writes force, normal, normal_force, overlap, distance.
+using PairForcesKernel = void (*)(const Input&, std::int64_t begin, std::int64_t end, bool friction);
+void pair_forces_scalar(const Input&, std::int64_t, std::int64_t, bool);
+void pair_forces_avx2(const Input&, std::int64_t, std::int64_t, bool);
+void pair_forces_avx512(const Input&, std::int64_t, std::int64_t, bool);
 
 }  // namespace dem::sweep
 

@@ -11,4 +11,8 @@ void sweep_avx2(const Input& in, std::int64_t begin, std::int64_t end, bool fric
   sweep<Avx2Pack>(in, begin, end, friction, cell_moves, out);
 }
 
+void pair_forces_avx2(const Input& in, std::int64_t begin, std::int64_t end, bool friction) {
+  pair_forces<Avx2Pack>(in, begin, end, friction);
+}
+
 }  // namespace dem::sweep

@@ -11,4 +11,8 @@ void sweep_avx512(const Input& in, std::int64_t begin, std::int64_t end, bool fr
   sweep<Avx512Pack>(in, begin, end, friction, cell_moves, out);
 }
 
+void pair_forces_avx512(const Input& in, std::int64_t begin, std::int64_t end, bool friction) {
+  pair_forces<Avx512Pack>(in, begin, end, friction);
+}
+
 }  // namespace dem::sweep

@@ -10,4 +10,8 @@ void sweep_scalar(const Input& in, std::int64_t begin, std::int64_t end, bool fr
   sweep<ScalarPack>(in, begin, end, friction, cell_moves, out);
 }
 
+void pair_forces_scalar(const Input& in, std::int64_t begin, std::int64_t end, bool friction) {
+  pair_forces<ScalarPack>(in, begin, end, friction);
+}
+
 }  // namespace dem::sweep

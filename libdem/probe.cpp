@@ -20,6 +20,7 @@ struct PairStatus {
 
 // Touching pairs of a state, sorted by particle pair.
 std::vector<PairStatus> touching_pairs(const State& s) {
+  expect_pair_forces(s, "touching_pairs");
   std::vector<PairStatus> out;
   const PairForces& pf = s.pair_forces;
   for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
@@ -36,7 +37,7 @@ std::vector<PairStatus> touching_pairs(const State& s) {
 void collect_sliding(const State& s, std::vector<std::uint64_t>& keys) {
   if (s.history.empty()) return;
   for (std::size_t k = 0; k < s.history.sliding.size(); ++k)
-    if (s.history.sliding[k] && s.pair_forces.overlap[k] > 0.0) keys.push_back(pair_key(s.pairs.first[k], s.pairs.second[k]));
+    if (s.history.sliding[k]) keys.push_back(pair_key(s.pairs.first[k], s.pairs.second[k]));
   if (keys.size() > 4 * s.pairs.size() + 1024) {  // keep it bounded on long runs
     std::sort(keys.begin(), keys.end());
     keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
@@ -46,7 +47,7 @@ void collect_sliding(const State& s, std::vector<std::uint64_t>& keys) {
 // One step, with the sliding pairs collected.
 void step(Engine& engine, const Mat3& L, std::vector<std::uint64_t>& slid) {
   engine.step(L);
-  collect_sliding(engine.state(), slid);
+  collect_sliding(engine.state_without_pair_forces(), slid);
 }
 
 void validate(const ProbeSettings& s) {
@@ -108,7 +109,7 @@ ProbeRun run_one(Engine& engine, const Mat3& E, double increment, std::int64_t s
   ProbeRun r;
   std::vector<std::uint64_t> slid;
   const Mat3 per_step = (increment / static_cast<double>(strain_steps)) * E;
-  for (std::int64_t k = 0; k < strain_steps; ++k) step(engine, Mat3(per_step / engine.state().time_step), slid);
+  for (std::int64_t k = 0; k < strain_steps; ++k) step(engine, Mat3(per_step / engine.state_without_pair_forces().time_step), slid);
   r.steps = r.strain_steps = strain_steps;
   relax(engine, tolerance, std::max(max_steps, strain_steps), check_interval, r, slid);
   finish(before, stress0, engine, slid, t0, r);
@@ -188,6 +189,7 @@ ContactChanges contact_changes(const State& before, const State& after, const st
 }
 
 double unbalanced_force_ratio(const State& state) {
+  expect_pair_forces(state, "unbalanced_force_ratio");
   const Particles& p = state.particles;
   const PairForces& pf = state.pair_forces;
   double sum_contact = 0, sum_net = 0;

@@ -27,7 +27,7 @@ void step_held_or_ramped(Engine& engine);
 
 // After every step of a stage: the history row and the restart checkpoint when their intervals
 // say so; true if hooks.stop asks to stop here.
-bool after_step(const Scene& scene, const State& state, const RunHooks& hooks);
+bool after_step(const Scene& scene, const Engine& engine, const RunHooks& hooks);
 
 // False if the run was stopped by hooks.stop before the stage finished.
 bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine, const RunHooks& hooks,

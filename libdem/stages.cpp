@@ -173,7 +173,7 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
 
   for (;;) {
     if (state.stage_step > 0 && state.stage_step % equilibrium_check_interval == 0) {
-      const Observables o = measure(state);
+      const Observables o = measure(engine.state());
       if (hooks.progress) {
         std::ostringstream status;
         status << (stage.relax ? "relax" : "compress") << " p=" << o.pressure / 1e3
@@ -205,15 +205,16 @@ bool run_compress(const Scene& scene, const CompressStage& stage, Engine& engine
     } else {
       step_held_or_ramped(engine);
     }
-    if (after_step(scene, state, hooks)) return false;
+    if (after_step(scene, engine, hooks)) return false;
   }
-  if (hooks.history_row) hooks.history_row(measure(state));
+  if (hooks.history_row) hooks.history_row(measure(engine.state()));
   return true;
 }
 
 }  // namespace
 
 Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law) {
+  expect_pair_forces(state, "affine_diagonal_stiffness");
   const PairForces& pf = state.pair_forces;
   Mat3 C = Mat3::Zero();
   for (std::size_t k = 0; k < pf.overlap.size(); ++k) {
@@ -237,11 +238,12 @@ void step_held_or_ramped(Engine& engine) {
   state.servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
 }
 
-bool after_step(const Scene& scene, const State& state, const RunHooks& hooks) {
-  if (hooks.history_row && state.step % scene.history_interval == 0) hooks.history_row(measure(state));
-  if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 && state.step % scene.checkpoint_interval == 0)
-    hooks.restart_checkpoint(state);
-  return hooks.stop && hooks.stop(state);
+bool after_step(const Scene& scene, const Engine& engine, const RunHooks& hooks) {
+  const std::int64_t step = engine.state_without_pair_forces().step;
+  if (hooks.history_row && step % scene.history_interval == 0) hooks.history_row(measure(engine.state()));
+  if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 && step % scene.checkpoint_interval == 0)
+    hooks.restart_checkpoint(engine.state());
+  return hooks.stop && hooks.stop(engine.state_without_pair_forces());
 }
 
 double mean_diameter(const Particles& p) {

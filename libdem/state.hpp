@@ -2,6 +2,7 @@
 // The engine's complete state: everything a bit-exact restart needs, and nothing else.
 // The checkpoint writes it verbatim (/parameters/restart) beside the H5MD view of it.
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct ContactHistory {
 
 // Results of the last force evaluation, per pair of the pair list (zero where not touching).
 struct PairForces {
+  // True after an evaluation that left them to be computed when asked for (the DEM step with
+  // friction; Engine::state() fills them): the arrays are then empty and must not be read.
+  bool deferred = false;
   std::vector<Vec3> force;    // F, exerted by `first` on `second`
   std::vector<Vec3> normal;   // n
   std::vector<double> normal_force;  // f_N (> 0 compressive), 0 if not touching
@@ -63,5 +67,13 @@ struct State {
   std::int64_t star_index = 0;  // triaxial stage: the next star point to reach
   std::string rng_state;        // std::mt19937_64 state as text (exact)
 };
+
+// Throws if state.pair_forces were deferred and not filled: `who` read a state through a
+// reference kept across engine steps instead of through Engine::state().
+inline void expect_pair_forces(const State& state, const char* who) {
+  if (state.pair_forces.deferred)
+    throw std::logic_error(std::string(who) + ": the state's pair forces were not computed after the last step "
+                           "(read the state through Engine::state())");
+}
 
 }  // namespace dem

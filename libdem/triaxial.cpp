@@ -96,7 +96,7 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
   while (state.star_index < n_star) {
     const double next_star = stage.star_points[static_cast<std::size_t>(state.star_index)];
     if (state.servo.mode != shear_axially && state.stage_step % equilibrium_check_interval == 0) {
-      const Observables o = measure(state);
+      const Observables o = measure(engine.state());
       const double error = lateral_error(stage, o.stress);
       if (hooks.progress) {
         std::ostringstream status;
@@ -125,7 +125,7 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
       }
     }
     if (state.stage_step >= stage.max_steps) {
-      const Observables o = measure(state);
+      const Observables o = measure(engine.state());
       std::ostringstream msg;
       msg << "scene " << scene.path << ": stage " << state.stage_index + 1 << " (triaxial) did not reach star point "
           << state.star_index << " (gamma/Phi0 = " << next_star << ") in max_steps = " << stage.max_steps
@@ -156,7 +156,7 @@ bool run_triaxial(const Scene& scene, const TriaxialStage& stage, Engine& engine
       state.servo.mode = hold_cell;  // star point reached: relax, checked from the next interval on
       state.servo.strain_rate = Mat3::Zero();
     }
-    if (after_step(scene, state, hooks)) return false;
+    if (after_step(scene, engine, hooks)) return false;
     if (state.servo.mode == shear_axially && hooks.progress && state.stage_step % equilibrium_check_interval == 0) {
       const double g = shear_strain(state.strain) / stage.phi0;
       std::ostringstream status;

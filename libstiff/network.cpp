@@ -59,6 +59,7 @@ void add_contact(ContactNetwork& net, std::int32_t i, std::int32_t j, const Int3
 }
 
 ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindlin& law) {
+  dem::expect_pair_forces(state, "network_from_state");
   const dem::Particles& p = state.particles;
   ContactNetwork net;
   net.cell = state.cell.H;

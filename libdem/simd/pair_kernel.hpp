@@ -112,42 +112,104 @@ inline V3<P> carry(const Constants<P>& c, const V3<P>& ft, const V3<P>& n_old, c
   return select<P>(turns, twisted, f);
 }
 
-// Pairs k .. k + W - 1: the contact law, the pairs' slots of the output arrays, and their terms
-// of the sums.
-template <class P, bool Friction, bool CellMoves>
-inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Maxima<P>& sums,
-                     double (&virial)[9]) {
+// The Love–Weber virial of a range of pairs in eight interleaved partial sums ("virtual lanes"):
+// pair begin + 8 q + l of the range's whole octets goes to lane l, and the pairs after the last
+// whole octet to a serial sum. The lanes of a W-wide pack are virtual lanes (8 / W slots, pack m
+// of the range in slot m % (8 / W)), so every kernel, whatever its width, forms the same partial
+// sums and the same total; contact_stress() (forces.cpp) sums the same way. Eight independent
+// chains instead of one: the additions no longer wait on each other.
+template <class P>
+struct Virial {
+  static constexpr int slots = 8 / P::W;
+  typename P::D lane[slots][9];
+  double tail[9];
+  static Virial zero() {
+    Virial v;
+    for (int s = 0; s < slots; ++s)
+      for (int e = 0; e < 9; ++e) v.lane[s][e] = P::set1(0.0);
+    for (int e = 0; e < 9; ++e) v.tail[e] = 0.0;
+    return v;
+  }
+  // Lanes 0..7 added in order, then the tail.
+  void total(double (&out)[9]) const {
+    for (int e = 0; e < 9; ++e) {
+      double sum = 0.0;
+      for (int s = 0; s < slots; ++s) {
+        double x[P::W];
+        P::to_array(lane[s][e], x);
+        for (int l = 0; l < P::W; ++l) sum = sum + x[l];
+      }
+      out[e] = sum + tail[e];
+    }
+  }
+};
+
+// The geometry of pairs k .. k + W - 1: branch, distance, normal, overlap, Hertz force and
+// stiffness, from the particles' records (G columns: s, R, and with G = 8 also v).
+template <class P, int G>
+struct Geometry {
   using D = typename P::D;
-  using M = typename P::M;
-  // Both particles' records (pair_sweep.hpp): s, R and, with friction, v and w, by row loads
-  // and transposes.
-  D gi[Friction ? 8 : 4], gj[Friction ? 8 : 4];
-  P::columns(in.grain, in.grain_stride, in.first + k, gi);
-  P::columns(in.grain, in.grain_stride, in.second + k, gj);
+  D gi[G], gj[G];
+  V3<P> ds, l, n;
+  D r, overlap, R_eff, a, f_N, K_N;
+  typename P::M touching;
+};
+
+template <class P, int G>
+inline Geometry<P, G> geometry(const Input& in, const Constants<P>& c, std::int64_t k) {
+  Geometry<P, G> g;
+  // Both particles' records (pair_sweep.hpp) by row loads and transposes.
+  P::columns(in.grain, in.grain_stride, in.first + k, g.gi);
+  P::columns(in.grain, in.grain_stride, in.second + k, g.gj);
   V3<P> shift;
   P::shift3(in.shift, k, shift.x, shift.y, shift.z);
-  const V3<P> ds = (V3<P>{gj[0], gj[1], gj[2]} + shift) - V3<P>{gi[0], gi[1], gi[2]};
-  const V3<P> l = c.H * ds;
-  const D r = P::sqrt(dot(l, l));
-  const D Ri = gi[3], Rj = gj[3];
-  const D overlap = (Ri + Rj) - r;
-  const M touching = P::gt(overlap, c.zero);
+  g.ds = (V3<P>{g.gj[0], g.gj[1], g.gj[2]} + shift) - V3<P>{g.gi[0], g.gi[1], g.gi[2]};
+  g.l = c.H * g.ds;
+  g.r = P::sqrt(dot(g.l, g.l));
+  const typename P::D Ri = g.gi[3], Rj = g.gj[3];
+  g.overlap = (Ri + Rj) - g.r;
+  g.touching = P::gt(g.overlap, c.zero);
   // One division for the three components (the divider is the sweep's narrowest unit).
-  const V3<P> n = scaled(l, c.one / r);
-  const D R_eff = Ri * Rj / (Ri + Rj);
-  const D a = P::sqrt(R_eff * overlap);  // NaN where not touching: discarded below
-  const D f_N = c.normal_force_factor * a * overlap;
-  const D K_N = c.normal_stiffness_factor * a;
-  V3<P> F = scaled(f_N, n);
+  g.n = scaled(g.l, c.one / g.r);
+  g.R_eff = Ri * Rj / (Ri + Rj);
+  g.a = P::sqrt(g.R_eff * g.overlap);  // NaN where not touching: discarded by the callers
+  g.f_N = c.normal_force_factor * g.a * g.overlap;
+  g.K_N = c.normal_stiffness_factor * g.a;
+  return g;
+}
+
+// state.pair_forces of pairs k .. (zeros where not touching), given their F.
+template <class P, int G>
+inline void store_pair_forces(const Input& in, const Constants<P>& c, std::int64_t k, const Geometry<P, G>& g,
+                              const V3<P>& F) {
+  const V3<P> none{c.zero, c.zero, c.zero};
+  store3(in.force + 3 * k, select<P>(g.touching, F, none));
+  store3(in.normal + 3 * k, select<P>(g.touching, g.n, none));
+  P::store(in.normal_force + k, P::select(g.touching, g.f_N, c.zero));
+  P::store(in.overlap + k, g.overlap);
+  P::store(in.distance + k, g.r);
+}
+
+// Pairs k .. k + W - 1: the contact law, the pairs' slots of the output arrays, and their terms
+// of the sums (virial slot `slot`, or with Tail the virial's serial tail).
+template <class P, bool Friction, bool CellMoves, bool Tail, class V>
+inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Maxima<P>& sums, V& virial,
+                     int slot) {
+  using D = typename P::D;
+  using M = typename P::M;
+  const Geometry<P, Friction ? 8 : 4> g = geometry<P, Friction ? 8 : 4>(in, c, k);
+  const M touching = g.touching;
+  const V3<P>& n = g.n;
+  V3<P> F = scaled(g.f_N, n);
   const V3<P> none{c.zero, c.zero, c.zero};
   if constexpr (Friction) {
-    const D K_T = c.tangential_stiffness_factor * a;
-    const V3<P> v_i{gi[4], gi[5], gi[6]}, v_j{gj[4], gj[5], gj[6]};
+    const D K_T = c.tangential_stiffness_factor * g.a;
+    const V3<P> v_i{g.gi[4], g.gi[5], g.gi[6]}, v_j{g.gj[4], g.gj[5], g.gj[6]};
     const V3<P> v_rel = v_j - v_i;
     V3<P> dl;
-    if constexpr (CellMoves) dl = (c.cell_increment * ds - c.dH_Hinv_dt * v_rel) + scaled(c.dt, v_rel);
+    if constexpr (CellMoves) dl = (c.cell_increment * g.ds - c.dH_Hinv_dt * v_rel) + scaled(c.dt, v_rel);
     else dl = scaled(c.dt, v_rel);
-    const D arm_i = Ri - c.half * overlap, arm_j = Rj - c.half * overlap;
+    const D arm_i = g.gi[3] - c.half * g.overlap, arm_j = g.gj[3] - c.half * g.overlap;
     D wi[4], wj[4];
     P::columns(in.grain + 8, in.grain_stride, in.first + k, wi);
     P::columns(in.grain + 8, in.grain_stride, in.second + k, wj);
@@ -160,7 +222,7 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     const M has_history = P::gt(dot(n_old, n_old), c.zero);
     V3<P> ft = select<P>(has_history, carry(c, ft_old, n_old, n, twist), none);
     ft = ft - scaled(K_T, slip - scaled(n, dot(n, slip)));
-    const D limit = c.friction * f_N;
+    const D limit = c.friction * g.f_N;
     const D mag2 = dot(ft, ft);
     const M sliding = P::both(touching, P::gt(mag2, limit * limit));
     if (P::any(sliding)) ft = select<P>(sliding, scaled(ft, limit / P::sqrt(mag2)), ft);
@@ -169,44 +231,45 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     store3(in.history_normal + 3 * k, select<P>(touching, n, none));
     P::store_flags(in.sliding + k, sliding);
     sums.kt_max = P::max(sums.kt_max, P::select(touching, K_T, c.zero));
-  }
-  if constexpr (Friction) {
     // What the gather reads of the pair, in one 64-byte record: F, n x F, delta (pair_sweep.hpp).
     const V3<P> m = select<P>(touching, cross(n, F), none);
     const V3<P> Fk = select<P>(touching, F, none);
-    const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, overlap, c.zero};
+    const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, g.overlap, c.zero};
     P::store_records(in.gather_record + 8 * k, record);
   }
+  // With friction, state.pair_forces may be left to fill_pair_forces (null outputs): the gather
+  // reads the record.
+  if (!Friction || in.force) store_pair_forces(in, c, k, g, F);
+  sums.kn_max = P::max(sums.kn_max, P::select(touching, g.K_N, c.zero));
+  // Love–Weber: the terms (|l| F_a) n_b, zero for a pair not touching.
   F = select<P>(touching, F, none);
   const V3<P> n_kept = select<P>(touching, n, none);
-  store3(in.force + 3 * k, F);
-  store3(in.normal + 3 * k, n_kept);
-  P::store(in.normal_force + k, P::select(touching, f_N, c.zero));
-  P::store(in.overlap + k, overlap);
-  P::store(in.distance + k, r);
-  sums.kn_max = P::max(sums.kn_max, P::select(touching, K_N, c.zero));
-  // Love–Weber: the terms (|l| F_a) n_b added one pair after the other in pair order, exactly
-  // as contact_stress() adds them. A pair not touching adds +0, which leaves the sum bitwise
-  // unchanged (a sum started at +0 is never -0), as skipping it does.
-  // The products are formed in the lanes; only the additions are one pair after the other.
-  const D rF[3] = {r * F.x, r * F.y, r * F.z};
+  const D rF[3] = {g.r * F.x, g.r * F.y, g.r * F.z};
   const D nb[3] = {n_kept.x, n_kept.y, n_kept.z};
-  double terms[9][P::W];
-  for (int e = 0; e < 9; ++e) P::to_array(rF[e / 3] * nb[e % 3], terms[e]);
-  for (int l = 0; l < P::W; ++l)
-    for (int e = 0; e < 9; ++e) virial[e] = virial[e] + terms[e][l];
+  if constexpr (!Tail) {
+    for (int e = 0; e < 9; ++e) virial.lane[slot][e] = virial.lane[slot][e] + rF[e / 3] * nb[e % 3];
+  } else {
+    for (int e = 0; e < 9; ++e) {
+      double x[P::W];
+      P::to_array(rF[e / 3] * nb[e % 3], x);
+      for (int l = 0; l < P::W; ++l) virial.tail[e] = virial.tail[e] + x[l];
+    }
+  }
 }
 
-// The sweep of pairs [begin, end) on pack P, the pairs after the last whole pack on ScalarPack.
+// The sweep of pairs [begin, end): the whole octets on pack P (8 / W packs each), the pairs after
+// them on ScalarPack, in the virial's serial tail.
 template <class P, bool Friction, bool CellMoves>
 void sweep_range(const Input& input, std::int64_t begin, std::int64_t end, ChunkResult& out) {
   constexpr int W = P::W;
   const Input in = input;  // a local copy: the byte stores of the sliding flags cannot alias it
   const Constants<P> c = Constants<P>::of(in);
   Maxima<P> maxima{P::set1(0.0), P::set1(0.0)};
-  double virial[9] = {};
+  Virial<P> virial = Virial<P>::zero();
+  const std::int64_t octets_end = begin + (end - begin) / 8 * 8;
   std::int64_t k = begin;
-  for (; k + W <= end; k += W) pairs_at<P, Friction, CellMoves>(in, c, k, maxima, virial);
+  for (int slot = 0; k < octets_end; k += W, slot = (slot + 1) % Virial<P>::slots)
+    pairs_at<P, Friction, CellMoves, false>(in, c, k, maxima, virial, slot);
   double kn[W], kt[W];
   P::to_array(maxima.kn_max, kn);
   P::to_array(maxima.kt_max, kt);
@@ -215,11 +278,9 @@ void sweep_range(const Input& input, std::int64_t begin, std::int64_t end, Chunk
     tail.kn_max = kn[l] > tail.kn_max ? kn[l] : tail.kn_max;
     tail.kt_max = kt[l] > tail.kt_max ? kt[l] : tail.kt_max;
   }
-  if constexpr (W > 1) {
-    const Constants<ScalarPack> c1 = Constants<ScalarPack>::of(in);
-    for (; k < end; ++k) pairs_at<ScalarPack, Friction, CellMoves>(in, c1, k, tail, virial);
-  }
-  for (int e = 0; e < 9; ++e) out.virial[e] = virial[e];
+  const Constants<ScalarPack> c1 = Constants<ScalarPack>::of(in);
+  for (; k < end; ++k) pairs_at<ScalarPack, Friction, CellMoves, true>(in, c1, k, tail, virial, -1);
+  virial.total(out.virial);
   out.max_normal_stiffness = tail.kn_max;
   out.max_tangential_stiffness = tail.kt_max;
 }
@@ -232,6 +293,27 @@ void sweep(const Input& in, std::int64_t begin, std::int64_t end, bool friction,
   if (!friction) sweep_range<P, false, false>(in, begin, end, out);
   else if (cell_moves) sweep_range<P, true, true>(in, begin, end, out);
   else sweep_range<P, true, false>(in, begin, end, out);
+}
+
+// state.pair_forces of pairs [begin, end) from the positions and the tangential history the last
+// sweep left (fill_pair_forces, forces.cpp): F = f_N n + f_T, the very operations of pairs_at,
+// so bitwise what the sweep would have stored.
+template <class P>
+inline void pair_forces_at(const Input& in, const Constants<P>& c, std::int64_t k, bool friction) {
+  const Geometry<P, 4> g = geometry<P, 4>(in, c, k);
+  V3<P> F = scaled(g.f_N, g.n);
+  if (friction) F = F + load3<P>(in.tangential_force + 3 * k);
+  store_pair_forces(in, c, k, g, F);
+}
+
+template <class P>
+void pair_forces(const Input& input, std::int64_t begin, std::int64_t end, bool friction) {
+  const Input in = input;
+  const Constants<P> c = Constants<P>::of(in);
+  const Constants<ScalarPack> c1 = Constants<ScalarPack>::of(in);
+  std::int64_t k = begin;
+  for (; k + P::W <= end; k += P::W) pair_forces_at(in, c, k, friction);
+  for (; k < end; ++k) pair_forces_at(in, c1, k, friction);
 }
 
 }  // namespace dem::sweep
