@@ -69,6 +69,7 @@ State& Engine::mutable_state() {
 }
 
 void Engine::rebuild_pairs() {
+  workspace_.grain_current = false;  // the build wraps positions into the cell
   PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
   if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
   state_.pairs = std::move(fresh);
@@ -195,12 +196,28 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
     const Vec3* x0 = at_build.data();
     const double half_dt = 0.5 * dt;
     const Mat3 Hc = H, Hi = H_inv;
+    // On the way, the force routine's per-particle records (what its pair sweep reads): one
+    // pass over the particles instead of two.
+    const bool friction = law_.friction > 0.0;
+    const int stride = grain_stride(friction);
+    double* grain = grain_records(workspace_, p.size(), friction);
+    const double* R = p.radius.data();
+    const Vec3* w = spins ? p.angular_velocity.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
     for (std::int64_t a = 0; a < n; ++a) {
       kick(a, half_dt);
       x[a] += dt * (Hi * v[a]);
       max_disp2 = std::max(max_disp2, (Hc * (x[a] - x0[a])).squaredNorm());
+      double* g = grain + stride * a;
+      for (int c = 0; c < 3; ++c) g[c] = x[a][c];
+      g[3] = R[a];
+      if (friction) {
+        for (int c = 0; c < 3; ++c) g[4 + c] = v[a][c], g[8 + c] = w[a][c];
+        g[7] = 0.0;
+        for (int c = 11; c < 16; ++c) g[c] = 0.0;
+      }
     }
+    workspace_.grain_current = true;
     return max_disp2;
   }
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)

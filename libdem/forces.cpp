@@ -13,6 +13,11 @@
 
 namespace dem {
 
+double* grain_records(ForceWorkspace& workspace, std::size_t n, bool friction) {
+  workspace.grain.resize((n * static_cast<std::size_t>(grain_stride(friction)) + 7) / 8);
+  return workspace.grain.empty() ? nullptr : workspace.grain.data()->v;
+}
+
 namespace {
 
 // Particles per chunk of the virial's fixed-order sum.
@@ -78,11 +83,10 @@ void row_major(const Mat3& m, double* out) {
 
 // The sweep's per-particle records (sweep::Input::grain): copies of the particle arrays, so
 // every value the kernels read is the same double.
-int fill_grain_records(const Particles& p, bool friction, std::vector<ForceWorkspace::PairRecord>& lines) {
-  const int stride = friction ? 16 : 4;
+int fill_grain_records(const Particles& p, bool friction, ForceWorkspace& workspace) {
+  const int stride = grain_stride(friction);
   const std::int64_t n = static_cast<std::int64_t>(p.size());
-  lines.resize(static_cast<std::size_t>((n * stride + 7) / 8));
-  double* g = lines.empty() ? nullptr : lines.data()->v;
+  double* g = grain_records(workspace, p.size(), friction);
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
   for (std::int64_t a = 0; a < n; ++a) {
     double* r = g + stride * a;
@@ -111,7 +115,8 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   in.first = s.pairs.first.data();
   in.second = s.pairs.second.data();
   in.shift = raw(s.pairs.shift);
-  in.grain_stride = fill_grain_records(p, friction, workspace.grain);
+  in.grain_stride = workspace.grain_current ? grain_stride(friction) : fill_grain_records(p, friction, workspace);
+  workspace.grain_current = false;
   in.grain = workspace.grain.empty() ? nullptr : workspace.grain.data()->v;
   in.force = raw(f.force);
   in.normal = raw(f.normal);

@@ -32,7 +32,16 @@ struct ForceWorkspace {
   // Per particle, what the pair sweep reads of it, in 64-byte lines (sweep::Input::grain): two
   // lines with friction (s, R, v, w), half a line without (s, R).
   std::vector<PairRecord> grain;
+  // True when `grain` already holds the particles as they are (the engine's drift writes it as it
+  // moves them, grain_records below): the next evaluation uses it as it is, once.
+  bool grain_current = false;
 };
+
+// The sweep's per-particle records, sized for n particles (grain_stride(friction) doubles each:
+// s, R, then with friction v, 0, w, 0 x 5): for a caller that moves the particles and can write
+// them on the way (then workspace.grain_current = true).
+inline int grain_stride(bool friction) { return friction ? 16 : 4; }
+double* grain_records(ForceWorkspace& workspace, std::size_t n, bool friction);
 
 // Positions and cell in `state` are those at the END of the increment; the motion over the
 // increment is dt * particles.velocity (Cartesian, fluctuation part), dt * angular_velocity, and

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <random>
 
 #include "libdem/probe.hpp"
@@ -259,8 +260,20 @@ TEST(ProbeVsSolve, ZeroIncrementProbeRemovesTheDrift) {
 // (mu = 0.4) reverse the path, those contacts stick, and A is nearly major-symmetric, close to
 // the frozen solve; loading probes keep many of them sliding and major symmetry is lost.
 
-// 500 spheres compressed frictionless to 976 kPa, then at mu = 0.4 compressed axially for 1000
-// steps at a constant rate with the lateral stresses held: contacts that slid are on the cap.
+// Contacts within 1e-6 of the cap after the probes' pre-relaxation (run_probes with no column).
+std::int64_t at_cap_after_prerelaxation(const dem::Engine& e, double tolerance) {
+  dem::ProbeSettings s;
+  s.tolerance = tolerance;
+  s.max_steps = 50000;
+  s.columns = {false, false, false, false, false, false};
+  return dem::run_probes(e, s).n_sliding;
+}
+
+// 500 spheres compressed frictionless to 976 kPa, then at mu = 0.4 compressed axially at a
+// constant rate with the lateral stresses held, 1000 steps and then by 250 more (at most 8 times)
+// until the probes' pre-relaxation leaves more than 2 % of the contacts on the cap. How many stay
+// there depends on where that relaxation happens to stop, not on the path: after 1000 steps 0.7 %
+// to 5 % as the last bits of the trajectory changed with the force kernel's arithmetic.
 dem::Engine sheared_packing(double mu, int count = 500) {
   const std::string full = scene_text(count, reference_pressure, mu, 1e-2, 1e-4);
   dem::Engine e = stiff_test::run_scene_text(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
@@ -271,6 +284,14 @@ dem::Engine sheared_packing(double mu, int count = 500) {
   axial.stress = dem::Vec3::Constant(-reference_pressure);
   axial.strain_rate = dem::Vec3(0, 0, -200.0);
   for (int k = 0; k < 1000; ++k) e.step(axial);
+  for (int block = 0; block < 8; ++block) {
+    const std::int64_t at_cap = at_cap_after_prerelaxation(e, 1e-8);
+    const auto contacts = static_cast<std::int64_t>(stiff::network_from_state(e.state(), e.law()).n_contacts());
+    std::printf("  sheared %lld steps: %lld of %lld contacts on the cap after pre-relaxation\n",
+                static_cast<long long>(1000 + 250 * block), static_cast<long long>(at_cap), static_cast<long long>(contacts));
+    if (at_cap > contacts / 50) break;
+    for (int k = 0; k < 250; ++k) e.step(axial);
+  }
   return e;
 }
 
@@ -324,22 +345,39 @@ TEST(ProbeVsSolve, UnloadingProbesAreNearlyMajorSymmetric) {
 }
 
 // Unload first (ProbeSettings::unload_first): a star point of a triaxial test (1,000 spheres,
-// 976 kPa, mu = 0.4, gamma / Phi0 = 0.2, as the quick scene's star 3) probed unloading as stored
+// 976 kPa, mu = 0.4, gamma / Phi0 = 0.2 to 0.5, as the quick scene's stars 3 to 5) probed unloading as stored
 // and from the middle of a small unload-reload loop (back 20 probe strains, forward 10). As
 // stored, contacts just inside the cone reach it under the probes and A is ~5% from major
 // symmetry; from the loop almost nothing slides, A is the frozen static solve of that state
 // and major-symmetric up to the prestress terms (the solve's own defect).
-dem::Engine star_point(double gamma_over_phi0) {
+// The first star point of gamma / Phi0 = 0.2, 0.25, ... 0.5 whose pre-relaxed state has more than
+// 10 contacts on the cap: how many stay there depends on where the relaxation happens to stop
+// (0 to ~40 at one star point as the last bits of the trajectory change).
+dem::Engine star_point_with_contacts_on_the_cap() {
   const std::string text = scene_text(1000, reference_pressure, 0.4, 1e-2, 1e-4) +
                            "[[stage]]\nkind = \"triaxial\"\nfriction = 0.4\nstrain_per_step = 1e-6\nphi0 = 3.81e-3\n"
-                           "star_points = [" + std::to_string(gamma_over_phi0) + "]\n"
+                           "star_points = [0.2, 0.25, 0.3, 0.35, 0.4, 0.5]\n"
                            "star_unbalanced_force_ratio = 1e-5\nstar_stress_tolerance = 1e-3\n";
-  return stiff_test::run_scene_text(text);
+  const dem::Scene scene = dem::parse_scene(text, "x.toml");
+  dem::Engine engine = dem::make_engine(scene, dem::generate_gas(scene));
+  std::optional<dem::Engine> found;
+  dem::RunHooks hooks;
+  hooks.star_checkpoint = [&](const dem::State& s, const std::string& label, const dem::StarPoint&) {
+    if (found) return;
+    dem::Engine candidate = dem::make_engine(scene, s);
+    const std::int64_t at_cap = at_cap_after_prerelaxation(candidate, 1e-8);
+    std::printf("  %s: %lld contacts on the cap after pre-relaxation\n", label.c_str(), static_cast<long long>(at_cap));
+    if (at_cap > 10) found = std::move(candidate);
+  };
+  hooks.stop = [&](const dem::State&) { return found.has_value(); };
+  dem::run_scene(scene, engine, hooks);
+  if (!found) throw std::runtime_error("no star point with more than 10 contacts on the cap");
+  return std::move(*found);
 }
 
 TEST(ProbeVsSolve, UnloadFirstProbesMatchTheFrozenSolveAndAreMajorSymmetric) {
   const double h = 1e-7;
-  const dem::Engine e = star_point(0.2);
+  const dem::Engine e = star_point_with_contacts_on_the_cap();
   dem::ProbeSettings s;
   s.strain = h;
   s.tolerance = 1e-8;
