@@ -131,6 +131,7 @@ int main(int argc, char** argv) {
   settings.damping = 0.0;
   settings.fixed_time_step = 2e-8;
   const double friction = mu >= 0 ? mu : c.state.friction;
+  c.state.pairs.position_at_build.clear();  // a list of this build_pairs (as bench_dem_throughput)
   dem::Engine engine(settings, std::move(c.state));
   engine.set_friction(friction);
   engine.initialise_forces();

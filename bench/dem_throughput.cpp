@@ -174,6 +174,9 @@ void time_ours_once(const Packing& packing, double mu, int threads, const Option
   dem::State state = packing.state;
   for (auto& v : state.particles.velocity) v.setZero();  // at rest, as the LAMMPS data file
   for (auto& w : state.particles.angular_velocity) w.setZero();
+  // A neighbour list of our own build, as LAMMPS builds its own at setup (the checkpoint's may
+  // come from an older build_pairs; the tangential history moves over to it).
+  state.pairs.position_at_build.clear();
   dem::Engine engine(bench_settings(packing), std::move(state));
   engine.set_friction(mu);
   engine.initialise_forces();

@@ -139,21 +139,14 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   return in;
 }
 
-// The pair ranges the sweep's chunks take: chunk c, the pairs whose `first` is in
-// [c, c + 1) * stress_chunk (build_pairs groups the pairs by `first`, so each is one k range);
-// a pair list not so grouped (none is built) in equal shares. Independent of the thread count.
+// The pair ranges the sweep's chunks take: one chunk per stress_chunk particles, each an equal
+// share of the pair list (independent of the thread count, so the virial's sum is too).
 std::vector<std::int64_t> chunk_bounds(const State& state) {
-  const std::vector<std::int32_t>& first = state.pairs.first;
-  const bool grouped = std::is_sorted(first.begin(), first.end());
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
   const std::int64_t n_chunks = std::max<std::int64_t>(1, (n + stress_chunk - 1) / stress_chunk);
-  const std::int64_t n_pairs = static_cast<std::int64_t>(first.size());
-  std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1, n_pairs);
-  bounds[0] = 0;
-  for (std::int64_t c = 1; c < n_chunks; ++c)
-    bounds[static_cast<std::size_t>(c)] =
-        grouped ? std::lower_bound(first.begin(), first.end(), c * stress_chunk) - first.begin()
-                : c * n_pairs / n_chunks;
+  const std::int64_t n_pairs = static_cast<std::int64_t>(state.pairs.size());
+  std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1);
+  for (std::int64_t c = 0; c <= n_chunks; ++c) bounds[static_cast<std::size_t>(c)] = c * n_pairs / n_chunks;
   return bounds;
 }
 

@@ -81,6 +81,10 @@ PairList build_pairs(Particles& particles, const Cell& cell, double skin) {
       members[fill[flat(bin[k].x(), bin[k].y(), bin[k].z())]++] = static_cast<std::int32_t>(k);
   }
 
+  // The pairs touching now first, then those only within the skin, each group by `first`: the
+  // force routine's pair sweep runs the contact law on packs of consecutive pairs, and a pack of
+  // pairs in the skin that none of which touches costs it almost nothing (pair_kernel.hpp).
+  PairList near;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& si = particles.position[i];
     for (int dz = -1; dz <= 1; ++dz)
@@ -99,15 +103,20 @@ PairList build_pairs(Particles& particles, const Cell& cell, double skin) {
             const std::size_t j = members[m];
             if (j <= i) continue;
             const Vec3 l = cell.H * (particles.position[j] + shift.cast<double>() - si);
-            const double reach = particles.radius[i] + particles.radius[j] + skin;
-            if (l.squaredNorm() < reach * reach) {
-              list.first.push_back(static_cast<std::int32_t>(i));
-              list.second.push_back(static_cast<std::int32_t>(j));
-              list.shift.push_back(shift);
+            const double contact = particles.radius[i] + particles.radius[j], reach = contact + skin;
+            const double l2 = l.squaredNorm();
+            if (l2 < reach * reach) {
+              PairList& to = l2 < contact * contact ? list : near;
+              to.first.push_back(static_cast<std::int32_t>(i));
+              to.second.push_back(static_cast<std::int32_t>(j));
+              to.shift.push_back(shift);
             }
           }
         }
   }
+  list.first.insert(list.first.end(), near.first.begin(), near.first.end());
+  list.second.insert(list.second.end(), near.second.begin(), near.second.end());
+  list.shift.insert(list.shift.end(), near.shift.begin(), near.shift.end());
   build_adjacency(list, n);
   return list;
 }

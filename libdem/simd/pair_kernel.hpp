@@ -203,6 +203,22 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   V3<P> F = scaled(g.f_N, n);
   const V3<P> none{c.zero, c.zero, c.zero};
   if constexpr (Friction) {
+    const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
+    const M has_history = P::gt(dot(n_old, n_old), c.zero);
+    if constexpr (!Tail) {
+      // A pack of pairs none of which touches now or touched at the last evaluation (build_pairs
+      // lists the pairs touching at the build first, so the listed pairs in the skin come in
+      // whole packs): their history is zero and stays so (a pair without a stored normal has no
+      // stored force and no sliding flag), their record and terms are zeros. What the law
+      // would store, without the law.
+      if (!P::any(touching) && !P::any(has_history)) {
+        const D zeros[8] = {c.zero, c.zero, c.zero, c.zero, c.zero, c.zero, g.overlap, c.zero};
+        P::store_records(in.gather_record + 8 * k, zeros);
+        if (in.force) store_pair_forces(in, c, k, g, none);
+        for (int e = 0; e < 9; ++e) virial.lane[slot][e] = virial.lane[slot][e] + c.zero;
+        return;
+      }
+    }
     const D K_T = c.tangential_stiffness_factor * g.a;
     const V3<P> v_i{g.gi[4], g.gi[5], g.gi[6]}, v_j{g.gj[4], g.gj[5], g.gj[6]};
     const V3<P> v_rel = v_j - v_i;
@@ -218,8 +234,6 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     const V3<P> slip = dl - scaled(c.dt, cross(spin, n));
     const D twist = c.half_dt * dot(w_i + w_j, n);
     const V3<P> ft_old = load3<P>(in.tangential_force + 3 * k);
-    const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
-    const M has_history = P::gt(dot(n_old, n_old), c.zero);
     V3<P> ft = select<P>(has_history, carry(c, ft_old, n_old, n, twist), none);
     ft = ft - scaled(K_T, slip - scaled(n, dot(n, slip)));
     const D limit = c.friction * g.f_N;

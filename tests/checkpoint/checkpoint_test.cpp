@@ -443,6 +443,18 @@ TEST_F(CheckpointTest, AdjacencyOutOfRange) {
   expect_refused(path, {"/parameters/restart/pairs/adjacency row 0 is -1"});
 }
 
+TEST_F(CheckpointTest, SlidingFlagOnAPairOutOfContact) {
+  // Pair 1 of the sample is out of contact (zero stored normal): a sliding flag there is refused,
+  // since the force routine relies on such pairs carrying no history.
+  const auto path = edited([](hid_t f) {
+    std::vector<std::uint8_t> sliding = make_sample(true).state.history.sliding;
+    sliding[1] = 1;
+    overwrite(f, "/parameters/restart/history/sliding", H5T_NATIVE_UINT8, sliding);
+  });
+  expect_refused(path, {"/parameters/restart/history/tangential_force row 1",
+                        "while history/normal is zero"});
+}
+
 TEST_F(CheckpointTest, HistoryOfAnotherLength) {
   const auto path = edited([](hid_t f) {
     const std::vector<std::uint8_t> sliding = {0, 1, 0};

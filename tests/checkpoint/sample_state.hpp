@@ -96,7 +96,7 @@ inline Sample make_sample(bool friction, int n = 7) {
     if (friction) {
       s.history.tangential_force.push_back(touching ? ft : dem::Vec3::Zero());
       s.history.normal.push_back(touching ? n_k : dem::Vec3::Zero());
-      s.history.sliding.push_back(k % 2 ? 1 : 0);
+      s.history.sliding.push_back(touching && k % 2 ? 1 : 0);  // a pair out of contact never slides
     }
     s.pair_forces.force.push_back(fn * n_k + (friction && touching ? ft : dem::Vec3::Zero()));
     s.pair_forces.normal.push_back(n_k);
