@@ -41,11 +41,57 @@ void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
   }
 }
 
+// Four particles at a time, their entries in lockstep: four independent chains of additions in
+// flight instead of one, and one loop exit (a mispredicted branch) per four particles instead of
+// per particle. A particle whose entries have run out adds a record of zeros, which leaves its
+// sums bitwise unchanged (they start at +0 and are never -0), so each particle's result is
+// gather_range's exactly.
+template <bool Friction>
+void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
+  alignas(64) static const double zero_record[8] = {};
+  const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
+  const __m256d half = _mm256_set1_pd(0.5);
+  std::int64_t i = begin;
+  for (; i + 4 <= end; i += 4) {
+    std::int32_t first[4], stop[4], longest = 0;
+    __m256d f[4], t[4], R[4];
+    for (int q = 0; q < 4; ++q) {
+      first[q] = g.adjacency_offset[i + q];
+      stop[q] = g.adjacency_offset[i + q + 1];
+      longest = stop[q] - first[q] > longest ? stop[q] - first[q] : longest;
+      f[q] = t[q] = _mm256_setzero_pd();
+      R[q] = _mm256_set1_pd(g.radius[i + q]);
+    }
+    for (std::int32_t s = 0; s < longest; ++s)
+      for (int q = 0; q < 4; ++q) {
+        const bool live = first[q] + s < stop[q];
+        const std::int32_t entry = g.adjacency[live ? first[q] + s : 0];  // entry 0 exists: longest > 0
+        const long long first_side = live ? static_cast<long long>(~entry & 1) << 63 : 0;
+        const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
+        const std::int32_t k = entry >> 1;
+        if constexpr (Friction) {
+          const double* r = live ? g.record + 8 * static_cast<std::int64_t>(k) : zero_record;
+          f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_loadu_pd(r), flip));
+          const __m256d arm = _mm256_sub_pd(R[q], _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
+          t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
+        } else {
+          const double* r = live ? g.pair_force + 3 * static_cast<std::int64_t>(k) : zero_record;
+          f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_maskload_pd(r, xyz), flip));
+        }
+      }
+    for (int q = 0; q < 4; ++q) {
+      _mm256_maskstore_pd(g.particle_force + 3 * (i + q), xyz, f[q]);
+      if constexpr (Friction) _mm256_maskstore_pd(g.particle_torque + 3 * (i + q), xyz, t[q]);
+    }
+  }
+  gather_range<Friction>(g, i, end);
+}
+
 }  // namespace
 
 void gather_avx2(const GatherInput& g, std::int64_t begin, std::int64_t end, bool friction) {
-  if (friction) gather_range<true>(g, begin, end);
-  else gather_range<false>(g, begin, end);
+  if (friction) gather_range4<true>(g, begin, end);
+  else gather_range4<false>(g, begin, end);
 }
 
 }  // namespace dem::sweep
