@@ -65,6 +65,7 @@ const State& Engine::state() const {
 
 State& Engine::mutable_state() {
   state();
+  kick_factors_.clear();  // the caller may change masses
   return state_;
 }
 
@@ -78,6 +79,7 @@ void Engine::rebuild_pairs() {
 
 void Engine::set_friction(double mu) {
   state();  // deferred pair forces belong to the old law
+  kick_factors_.clear();  // spins may come or go
   state_.friction = mu;
   law_ = HertzMindlin::of(settings_.material, mu);
   if (mu > 0 && !state_.particles.rotates()) {
@@ -133,28 +135,45 @@ void kick_particle(Particles& p, std::int64_t a, double half_dt, double alpha, b
 // The undamped half-kick (FIRE, plain Verlet) on raw views of the particle arrays: the same
 // arithmetic as kick_particle with alpha = 0, without its damping branch and without the reloads
 // of the vectors' data pointers that stores through std::vector otherwise cost.
+// `factor` holds half_dt / m and half_dt / I per particle (Engine::kick_factors), the very
+// quotients kick_particle forms.
 struct UndampedKick {
   Vec3* v;
   Vec3* w;  // spins only
   const Vec3* f;
   const Vec3* t;  // spins only
-  const double* m;
-  const double* I;
+  const double* factor;
   bool spins;
 
-  static UndampedKick of(Particles& p) {
+  static UndampedKick of(Particles& p, const double* factor) {
     const bool spins = p.rotates();
-    return {p.velocity.data(),  spins ? p.angular_velocity.data() : nullptr,
-            p.force.data(),     spins ? p.torque.data() : nullptr,
-            p.mass.data(),      p.inertia.data(), spins};
+    return {p.velocity.data(), spins ? p.angular_velocity.data() : nullptr,
+            p.force.data(),    spins ? p.torque.data() : nullptr, factor, spins};
   }
-  void operator()(std::int64_t a, double half_dt) const {
-    v[a] += (half_dt / m[a]) * f[a];
-    if (spins) w[a] += (half_dt / I[a]) * t[a];
+  void operator()(std::int64_t a) const {
+    v[a] += factor[2 * a] * f[a];
+    if (spins) w[a] += factor[2 * a + 1] * t[a];
   }
 };
 
 }  // namespace
+
+const double* Engine::kick_factors(double half_dt) {
+  const Particles& p = state_.particles;
+  const std::size_t n = p.size();
+  // Both half-kicks of a step use the same half_dt, and every step when dt is fixed: the
+  // 2 N divisions once, not twice a step.
+  if (kick_factors_.size() != 2 * n || !(kick_factors_half_dt_ == half_dt)) {
+    kick_factors_.resize(2 * n);
+    const bool spins = p.rotates();
+    for (std::size_t a = 0; a < n; ++a) {
+      kick_factors_[2 * a] = half_dt / p.mass[a];
+      kick_factors_[2 * a + 1] = spins ? half_dt / p.inertia[a] : 0.0;
+    }
+    kick_factors_half_dt_ = half_dt;
+  }
+  return kick_factors_.data();
+}
 
 double Engine::kick_damping() const {
   return settings_.relaxation == Relaxation::local_damping ? settings_.damping : 0.0;
@@ -166,9 +185,9 @@ void Engine::kick(double half_dt) {
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   const bool spins = p.rotates();
   if (alpha == 0.0) {
-    const UndampedKick kick = UndampedKick::of(p);
+    const UndampedKick kick = UndampedKick::of(p, kick_factors(half_dt));
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::int64_t a = 0; a < n; ++a) kick(a, half_dt);
+    for (std::int64_t a = 0; a < n; ++a) kick(a);
     return;
   }
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
@@ -190,11 +209,11 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
   double max_disp2 = 0;
   if (alpha == 0.0 && listed) {
     // The common case (FIRE, or undamped Verlet) on raw views: the same arithmetic as below.
-    const UndampedKick kick = UndampedKick::of(p);
+    const double half_dt = 0.5 * dt;
+    const UndampedKick kick = UndampedKick::of(p, kick_factors(half_dt));
     Vec3* x = p.position.data();
     const Vec3* v = p.velocity.data();
     const Vec3* x0 = at_build.data();
-    const double half_dt = 0.5 * dt;
     const Mat3 Hc = H, Hi = H_inv;
     // On the way, the force routine's per-particle records (what its pair sweep reads): one
     // pass over the particles instead of two.
@@ -205,7 +224,7 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
     const Vec3* w = spins ? p.angular_velocity.data() : nullptr;
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
     for (std::int64_t a = 0; a < n; ++a) {
-      kick(a, half_dt);
+      kick(a);
       x[a] += dt * (Hi * v[a]);
       max_disp2 = std::max(max_disp2, (Hc * (x[a] - x0[a])).squaredNorm());
       double* g = grain + stride * a;

@@ -68,6 +68,7 @@ class Engine {
   void kick(double half_dt);
   double kick_and_drift(double dt, const Mat3& H_inv);
   double kick_damping() const;
+  const double* kick_factors(double half_dt);
   void fire_mix();
   void update_time_step(double k_normal, double k_tangential);
 
@@ -81,6 +82,9 @@ class Engine {
   // state() const fills the deferred pair forces.
   mutable ForceWorkspace workspace_;
   mutable bool pair_forces_deferred_ = false;
+  // half_dt / m and half_dt / I per particle for kick_factors_half_dt_ (the undamped kicks').
+  std::vector<double> kick_factors_;
+  double kick_factors_half_dt_ = 0;
 };
 
 }  // namespace dem
