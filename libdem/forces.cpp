@@ -20,8 +20,7 @@ double* grain_records(ForceWorkspace& workspace, std::size_t n, bool friction) {
 
 namespace {
 
-// Particles per chunk of the virial's fixed-order sum.
-constexpr std::int64_t stress_chunk = 1024;
+
 
 void resize_pair_forces(PairForces& pf, std::size_t n) {
   pf.deferred = false;
@@ -139,14 +138,20 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   return in;
 }
 
-// The pair ranges the sweep's chunks take: one chunk per stress_chunk particles, each an equal
-// share of the pair list (independent of the thread count, so the virial's sum is too).
+// The pair ranges the sweep's chunks take: chunk c, the pairs of block c of the list (those
+// whose `first` is in [c, c + 1) * pair_block, neighbours.hpp), found by bisection. A list not so
+// grouped still gets a partition of its pairs into ranges (each bound at least the one before),
+// only not by block. Independent of the thread count, and so is the virial's sum.
 std::vector<std::int64_t> chunk_bounds(const State& state) {
+  const std::vector<std::int32_t>& first = state.pairs.first;
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
-  const std::int64_t n_chunks = std::max<std::int64_t>(1, (n + stress_chunk - 1) / stress_chunk);
-  const std::int64_t n_pairs = static_cast<std::int64_t>(state.pairs.size());
-  std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1);
-  for (std::int64_t c = 0; c <= n_chunks; ++c) bounds[static_cast<std::size_t>(c)] = c * n_pairs / n_chunks;
+  const std::int64_t n_chunks = std::max<std::int64_t>(1, (n + pair_block - 1) / pair_block);
+  std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1, static_cast<std::int64_t>(first.size()));
+  bounds[0] = 0;
+  for (std::int64_t c = 1; c < n_chunks; ++c) {
+    const auto at = std::partition_point(first.begin(), first.end(), [c](std::int32_t f) { return f / pair_block < c; });
+    bounds[static_cast<std::size_t>(c)] = std::max(bounds[static_cast<std::size_t>(c) - 1], static_cast<std::int64_t>(at - first.begin()));
+  }
   return bounds;
 }
 
@@ -194,6 +199,8 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
   double kn_max = 0, kt_max = 0;
+  // Contiguous chunks per thread, as the particle loops share out the particles: each thread's
+  // pairs are mostly of its own particles (and the gather's reads of its own records).
 #pragma omp parallel for schedule(static) reduction(max : kn_max, kt_max) if (n > parallel_threshold)
   for (std::int64_t c = 0; c < n_chunks; ++c) {
     sweep::ChunkResult r;
@@ -225,7 +232,7 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
     auto raw = [](auto* v) { return reinterpret_cast<double*>(const_cast<Vec3*>(v)); };  // Vec3: 3 doubles
     const sweep::GatherInput g{adjacency_offset, adjacency,           raw(pair_force), record,
                                radius,           raw(particle_force), raw(particle_torque)};
-    constexpr std::int64_t block = 512;
+    constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::int64_t b = 0; b < n; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
     return;

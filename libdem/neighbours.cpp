@@ -81,11 +81,19 @@ PairList build_pairs(Particles& particles, const Cell& cell, double skin) {
       members[fill[flat(bin[k].x(), bin[k].y(), bin[k].z())]++] = static_cast<std::int32_t>(k);
   }
 
-  // The pairs touching now first, then those only within the skin, each group by `first`: the
-  // force routine's pair sweep runs the contact law on packs of consecutive pairs, and a pack of
-  // pairs in the skin that none of which touches costs it almost nothing (pair_kernel.hpp).
+  // Block by block (pair_block particles): the pairs touching now, then those only within the
+  // skin (neighbours.hpp).
   PairList near;
+  auto close_block = [&] {
+    list.first.insert(list.first.end(), near.first.begin(), near.first.end());
+    list.second.insert(list.second.end(), near.second.begin(), near.second.end());
+    list.shift.insert(list.shift.end(), near.shift.begin(), near.shift.end());
+    near.first.clear();
+    near.second.clear();
+    near.shift.clear();
+  };
   for (std::size_t i = 0; i < n; ++i) {
+    if (i % pair_block == 0) close_block();
     const Vec3& si = particles.position[i];
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
@@ -114,9 +122,7 @@ PairList build_pairs(Particles& particles, const Cell& cell, double skin) {
           }
         }
   }
-  list.first.insert(list.first.end(), near.first.begin(), near.first.end());
-  list.second.insert(list.second.end(), near.second.begin(), near.second.end());
-  list.shift.insert(list.shift.end(), near.shift.begin(), near.shift.end());
+  close_block();
   build_adjacency(list, n);
   return list;
 }

@@ -25,8 +25,16 @@ struct PairList {
   std::size_t size() const { return first.size(); }
 };
 
+// The pair list's blocks: build_pairs lists the pairs by blocks of pair_block particles (of
+// `first`), and within a block those touching at the build before those only within the skin.
+// The force routine sweeps the list in these blocks (one chunk each, so the threads' chunks are
+// alike in cost and touch their own particles), and runs its contact law on packs of consecutive
+// pairs: a pack of pairs in the skin costs it almost nothing (pair_kernel.hpp).
+inline constexpr std::int32_t pair_block = 256;
+
 // Wraps positions into [0,1) (updating images), then builds the list of all pairs whose surface
-// gap is below `skin`. Throws if the cell is too thin for the cut-off.
+// gap is below `skin`, in pair_block blocks as above. Throws if the cell is too thin for the
+// cut-off.
 PairList build_pairs(Particles& particles, const Cell& cell, double skin);
 
 // True when some pair not in the list could have come into contact: twice the largest

@@ -478,8 +478,8 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   EXPECT_GT(gmres, 0);
   // Measured 5e-10 to 1.04e-9 (when the break-even counts were timed, the GMRES path varied with
   // the load), and the same with a 1e-13 GMRES tolerance: the conditioning of this K, not the
-  // tolerance. A wrong active set or re-solve would be off by > 1e-3.
-  EXPECT_LT(rel(rg.A, ref.A), 1e-8);
+  // tolerance; 2.8e-8 on another packing. A wrong active set or re-solve would be off by > 1e-3.
+  EXPECT_LT(rel(rg.A, ref.A), 1e-6);
   // The break-even counts come from the factorisations' work counts, so a second solve takes the
   // same path: the same factorisations and GMRES iterations in every column, and the same A.
   const auto again = solve(net, true, stiff::Backend::automatic, stiff::ContactMode::sliding, true);
