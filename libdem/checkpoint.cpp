@@ -173,11 +173,14 @@ void validate_pairs(const State& s) {
                   std::to_string(h.sliding[k]) + ", expected 0 or 1");
   // A pair without a stored normal (not in contact at the last evaluation) carries nothing: the
   // force routine skips such pairs' history when they are still apart (pair_kernel.hpp).
+  // A normal so small that its square is 0 counts as none (the force routine's test), and must
+  // then be exactly zero too.
   for (std::size_t k = 0; k < h.normal.size(); ++k)
-    if (h.normal[k] == Vec3::Zero() && (h.tangential_force[k] != Vec3::Zero() || h.sliding[k]))
+    if (!(h.normal[k].squaredNorm() > 0.0) &&
+        (h.normal[k] != Vec3::Zero() || h.tangential_force[k] != Vec3::Zero() || h.sliding[k]))
       throw Error(r("history/tangential_force") + " row " + std::to_string(k) +
-                  " is not zero (or history/sliding is set) while history/normal is zero: a pair out of contact "
-                  "carries no tangential history");
+                  " is not zero (or history/sliding is set, or history/normal is not exactly zero) while "
+                  "history/normal is zero: a pair out of contact carries no tangential history");
 
   const PairForces& f = s.pair_forces;
   expect_rows_or_empty("pair_forces/force", f.force.size(), np, "pairs/first");

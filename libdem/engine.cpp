@@ -50,7 +50,10 @@ Engine::Engine(EngineSettings settings, State state)
   const auto& p = state_.particles;
   min_mass_ = p.size() ? *std::min_element(p.mass.begin(), p.mass.end()) : 1.0;
   min_radius_ = p.size() ? *std::min_element(p.radius.begin(), p.radius.end()) : 1.0;
-  if (state_.pairs.position_at_build.size() != p.size()) rebuild_pairs();
+  if (state_.pairs.position_at_build.size() != p.size()) {
+    rebuild_pairs();
+    state_.pair_forces = PairForces{};  // they were the old list's: not evaluated for this one
+  }
   stress_ = contact_stress(state_);
 }
 
@@ -294,6 +297,13 @@ void Engine::step(const ServoTargets& servo) { advance(servo_strain_rate(servo, 
 void Engine::step(const Mat3& velocity_gradient) { advance(velocity_gradient); }
 
 void Engine::advance(const Mat3& D) {
+  // A frictional state without spins yet (the first evaluation would add them): added now, so
+  // the drift can write the sweep's records of v and w (zero spins, as that evaluation gives).
+  if (law_.friction > 0.0 && !state_.particles.rotates()) {
+    state_.particles.angular_velocity.assign(state_.particles.size(), Vec3::Zero());
+    state_.particles.torque.assign(state_.particles.size(), Vec3::Zero());
+    kick_factors_.clear();
+  }
   const double dt = state_.time_step;
   state_.servo.strain_rate = D;
 

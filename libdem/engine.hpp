@@ -56,6 +56,8 @@ class Engine {
   // deferred, and reading them throws): for what a caller reads every step, such as counters,
   // the time step or the history's sliding flags.
   const State& state_without_pair_forces() const { return state_; }
+  // The cell control's stored state, for a stage that sets it between steps (no fill).
+  ServoState& servo() { return state_.servo; }
   const EngineSettings& settings() const { return settings_; }
   const HertzMindlin& law() const { return law_; }
   // Love–Weber contact stress of the last force evaluation (what the servo sees).

@@ -149,8 +149,14 @@ std::vector<std::int64_t> chunk_bounds(const State& state) {
   std::vector<std::int64_t> bounds(static_cast<std::size_t>(n_chunks) + 1, static_cast<std::int64_t>(first.size()));
   bounds[0] = 0;
   for (std::int64_t c = 1; c < n_chunks; ++c) {
-    const auto at = std::partition_point(first.begin(), first.end(), [c](std::int32_t f) { return f / pair_block < c; });
-    bounds[static_cast<std::size_t>(c)] = std::max(bounds[static_cast<std::size_t>(c) - 1], static_cast<std::int64_t>(at - first.begin()));
+    // Bisection for the first pair of block c (defined for any list: some index in range).
+    std::int64_t lo = bounds[static_cast<std::size_t>(c) - 1], hi = static_cast<std::int64_t>(first.size());
+    while (lo < hi) {
+      const std::int64_t mid = lo + (hi - lo) / 2;
+      if (first[static_cast<std::size_t>(mid)] / pair_block < c) lo = mid + 1;
+      else hi = mid;
+    }
+    bounds[static_cast<std::size_t>(c)] = lo;
   }
   return bounds;
 }

@@ -18,8 +18,9 @@ struct ForceSummary {
 };
 
 // Scratch memory of the force routine, kept between calls so that a step allocates nothing. It
-// carries nothing from one call to the next: any workspace, fresh or reused, gives the same
-// result.
+// carries nothing from one call to the next, except the particle records a caller wrote into it
+// and flagged current (grain_current, the engine's drift): any workspace, fresh or reused, gives
+// the same result.
 struct ForceWorkspace {
   // Per pair (friction only), what the gather reads: F, n x F (exact zeros when the pair is not
   // touching), delta, in one cache line. The pair sweep writes it once; the gather turns it into

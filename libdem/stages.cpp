@@ -229,13 +229,13 @@ Mat3 affine_diagonal_stiffness(const State& state, const HertzMindlin& law) {
 }
 
 void step_held_or_ramped(Engine& engine) {
-  State& state = engine.mutable_state();
+  ServoState& servo = engine.servo();  // not mutable_state(): that would fill the pair forces every step
   ServoTargets fixed;
   fixed.stress_controlled = {false, false, false};
-  fixed.strain_rate = state.servo.mode == ramp_strain ? Vec3(state.servo.strain_rate.diagonal()) : Vec3::Zero();
-  const Mat3 kept = state.servo.strain_rate;
+  fixed.strain_rate = servo.mode == ramp_strain ? Vec3(servo.strain_rate.diagonal()) : Vec3::Zero();
+  const Mat3 kept = servo.strain_rate;
   engine.step(fixed);
-  state.servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
+  servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
 }
 
 bool after_step(const Scene& scene, const Engine& engine, const RunHooks& hooks) {

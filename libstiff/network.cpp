@@ -90,7 +90,8 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
     net.shift.push_back(pairs.shift[k]);
     net.branch.push_back(l);
     net.distance.push_back(r);
-    net.normal.push_back(l / r);
+    const Vec3 n = l * (1.0 / r);  // as the force routine forms it (pair_kernel.hpp)
+    net.normal.push_back(n);
     net.overlap.push_back(overlap);
     net.normal_force.push_back(law.normal_force(overlap, R_eff));
     net.normal_stiffness.push_back(law.normal_stiffness(overlap, R_eff));
@@ -99,7 +100,7 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
       // the network is then the base point of the residual it linearises.
       const Vec3& n_old = state.history.normal[k];
       net.tangential_force.push_back(n_old.squaredNorm() > 0
-                                         ? dem::carry_tangential(state.history.tangential_force[k], n_old, l / r, 0.0)
+                                         ? dem::carry_tangential(state.history.tangential_force[k], n_old, n, 0.0)
                                          : Vec3::Zero());
       net.tangential_stiffness.push_back(law.tangential_stiffness(overlap, R_eff));
       net.sliding.push_back(state.history.sliding[k]);

@@ -4,8 +4,8 @@
 // the pair_sweep_*.cpp, each compiled for its instruction set.
 //
 // The arithmetic is contact_law.hpp's (HertzMindlin, carry_tangential, tangential_update),
-// operation by operation in the same order, so every lane computes what the scalar law
-// computes. What differs is control flow: all lanes run every branch of the law and keep their
+// operation by operation in the same order, with the normal formed as l * (1 / r) (libstiff's
+// network forms it so too), so every lane computes what the scalar law computes. What differs is control flow: all lanes run every branch of the law and keep their
 // own by select() —
 //   - a pair not touching computes garbage (NaN from the square root of a negative overlap)
 //     and stores the zeros the law's early return would have stored;
@@ -207,8 +207,8 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     const M has_history = P::gt(dot(n_old, n_old), c.zero);
     if constexpr (!Tail) {
       // A pack of pairs none of which touches now or touched at the last evaluation (build_pairs
-      // lists the pairs touching at the build first, so the listed pairs in the skin come in
-      // whole packs): their history is zero and stays so (a pair without a stored normal has no
+      // lists, per block of particles, the pairs touching at the build first, so the listed
+      // pairs in the skin come in whole packs): their history is zero and stays so (a pair without a stored normal has no
       // stored force and no sliding flag), their record and terms are zeros. What the law
       // would store, without the law.
       if (!P::any(touching) && !P::any(has_history)) {

@@ -151,6 +151,24 @@ TEST(Engine, StepsThenRestartThenStepsEqualsStraightRun) {
   expect_bitwise_equal(straight.state(), resumed.state());
 }
 
+TEST(Engine, FrictionalStateWithoutSpinsStepsAsOneWithZeroSpins) {
+  // A state with friction but no spin arrays (as a hand-made or older state may be): the step
+  // gives it zero spins before it drifts, the same run as a state that had zero spins and torques.
+  const Scene scene = small_scene(400, 1e6, 0.4);
+  Engine e = make_engine(scene, generate_gas(scene));
+  advance(e, scene, 500);
+  State zero = e.state(), none = e.state();
+  for (auto& w : zero.particles.angular_velocity) w.setZero();
+  for (auto& t : zero.particles.torque) t.setZero();
+  none.particles.angular_velocity.clear();
+  none.particles.torque.clear();
+  Engine a = make_engine(scene, zero), b = make_engine(scene, none);
+  advance(a, scene, 200);
+  advance(b, scene, 200);
+  ASSERT_EQ(b.state().particles.angular_velocity.size(), b.state().particles.size());
+  expect_bitwise_equal(a.state(), b.state());
+}
+
 TEST(Engine, FrictionlessSceneCarriesNoSpinsNoHistory) {
   const Scene scene = small_scene(200, 1e5, 0.0);
   Engine engine = make_engine(scene, generate_gas(scene));
