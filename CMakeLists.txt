@@ -20,12 +20,14 @@ pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# Provenance baked into every checkpoint.
-execute_process(COMMAND git rev-parse --short=12 HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE GRANSTIFF_GIT_HASH OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT GRANSTIFF_GIT_HASH)
-  set(GRANSTIFF_GIT_HASH "unknown")
-endif()
+# Provenance baked into every checkpoint and into --version: the commit, read at every build
+# (generated/granstiff_git_hash.hpp, rewritten only when it changes).
+set(GRANSTIFF_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(git_hash
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GRANSTIFF_GENERATED_DIR}/granstiff_git_hash.hpp
+          -P ${CMAKE_SOURCE_DIR}/cmake/git_hash.cmake
+  BYPRODUCTS ${GRANSTIFF_GENERATED_DIR}/granstiff_git_hash.hpp
+  COMMENT "Reading the source tree's commit")
 
 add_subdirectory(libdem)
 add_subdirectory(libstiff)

@@ -2,6 +2,7 @@
 // Simulate the scene for K seeds (or reuse DIR's checkpoints when they are current), analyse every
 // star point (apps/pipeline_cases.cpp), collect the results (results.csv, results.h5) and write
 // DIR/report.md with its figures (apps/python/pipeline_report.py, run by Debian's python3).
+#include "apps/version.hpp"
 #include <omp.h>
 #include <sys/wait.h>
 #include <unistd.h>

@@ -1,4 +1,5 @@
 // granstiff: the incremental stiffness of stressed granular packings.
+#include "apps/version.hpp"
 #include <cstdio>
 #include <exception>
 

@@ -21,10 +21,10 @@ add_library(dem
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
-target_include_directories(dem PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_include_directories(dem PRIVATE ${HDF5_C_INCLUDE_DIRS} ${GRANSTIFF_GENERATED_DIR})
+add_dependencies(dem git_hash)
 target_compile_definitions(dem PRIVATE
   GRANSTIFF_VERSION="${PROJECT_VERSION}"
-  GRANSTIFF_GIT_HASH="${GRANSTIFF_GIT_HASH}"
   GRANSTIFF_BUILD_FLAGS="${CMAKE_BUILD_TYPE} ${CMAKE_CXX_FLAGS_RELEASE}")
 target_compile_options(dem PRIVATE -Wall -Wextra)
 # sqrt is correctly rounded either way; without errno to set it is a pure instruction the

@@ -3,6 +3,8 @@
 // documents every object written here; keep the two in step.
 #include "libdem/checkpoint.hpp"
 
+#include "granstiff_git_hash.hpp"
+
 #include <fcntl.h>
 #include <unistd.h>
 

@@ -10,6 +10,12 @@ add_test(NAME cli_inspect_json
                  $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
 set_tests_properties(cli_inspect_json PROPERTIES FIXTURES_REQUIRED cli_tiny)
 
+# The checkpoint's git_hash is the commit the binary was built from (read at build time).
+add_test(NAME cli_provenance_is_the_source_commit
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_provenance.py
+                 $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5 ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_provenance_is_the_source_commit PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77)
+
 # Bad input: a clear one-line error naming the file, and a non-zero exit, never a crash.
 add_test(NAME cli_inspect_missing_file COMMAND $<TARGET_FILE:granstiff> inspect /nonexistent/x.h5)
 set_tests_properties(cli_inspect_missing_file PROPERTIES WILL_FAIL TRUE)
