@@ -25,7 +25,7 @@ find_package(nlohmann_json 3 REQUIRED)
 set(GRANSTIFF_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
 add_custom_target(git_hash
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GRANSTIFF_GENERATED_DIR}/granstiff_git_hash.hpp
-          -P ${CMAKE_SOURCE_DIR}/cmake/git_hash.cmake
+          -P ${CMAKE_SOURCE_DIR}/scripts/git_hash.cmake
   BYPRODUCTS ${GRANSTIFF_GENERATED_DIR}/granstiff_git_hash.hpp
   COMMENT "Reading the source tree's commit")
 
