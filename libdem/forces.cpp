@@ -309,7 +309,6 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 
 void fill_pair_forces(const HertzMindlin& law, State& state, ForceWorkspace& workspace) {
   resize_pair_forces(state.pair_forces, state.pairs.size());
-  state.pair_forces.deferred = false;
   const bool friction = law.friction > 0.0;
   const sweep::Input in = sweep_input(law, Mat3::Zero(), 0.0, state, workspace, friction);
   sweep::PairForcesKernel kernel = sweep::pair_forces_scalar;

@@ -4,15 +4,4 @@
 #include "libdem/simd/pack_avx2.hpp"
 #include "libdem/simd/pair_kernel.hpp"
 
-namespace dem::sweep {
-
-void sweep_avx2(const Input& in, std::int64_t begin, std::int64_t end, bool friction,
-                  bool cell_moves, ChunkResult& out) {
-  sweep<Avx2Pack>(in, begin, end, friction, cell_moves, out);
-}
-
-void pair_forces_avx2(const Input& in, std::int64_t begin, std::int64_t end, bool friction) {
-  pair_forces<Avx2Pack>(in, begin, end, friction);
-}
-
-}  // namespace dem::sweep
+GRANSTIFF_DEFINE_PAIR_KERNELS(avx2, Avx2Pack)

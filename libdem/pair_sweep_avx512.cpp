@@ -4,15 +4,4 @@
 #include "libdem/simd/pack_avx512.hpp"
 #include "libdem/simd/pair_kernel.hpp"
 
-namespace dem::sweep {
-
-void sweep_avx512(const Input& in, std::int64_t begin, std::int64_t end, bool friction,
-                  bool cell_moves, ChunkResult& out) {
-  sweep<Avx512Pack>(in, begin, end, friction, cell_moves, out);
-}
-
-void pair_forces_avx512(const Input& in, std::int64_t begin, std::int64_t end, bool friction) {
-  pair_forces<Avx512Pack>(in, begin, end, friction);
-}
-
-}  // namespace dem::sweep
+GRANSTIFF_DEFINE_PAIR_KERNELS(avx512, Avx512Pack)

@@ -331,3 +331,16 @@ void pair_forces(const Input& input, std::int64_t begin, std::int64_t end, bool 
 }
 
 }  // namespace dem::sweep
+
+// The entry points of pair_sweep.hpp for one instruction set, in its pair_sweep_<isa>.cpp: the
+// templates above on that file's pack.
+#define GRANSTIFF_DEFINE_PAIR_KERNELS(isa, Pack)                                                    \
+  namespace dem::sweep {                                                                            \
+  void sweep_##isa(const Input& in, std::int64_t begin, std::int64_t end, bool friction,            \
+                   bool cell_moves, ChunkResult& out) {                                             \
+    sweep<Pack>(in, begin, end, friction, cell_moves, out);                                         \
+  }                                                                                                 \
+  void pair_forces_##isa(const Input& in, std::int64_t begin, std::int64_t end, bool friction) {    \
+    pair_forces<Pack>(in, begin, end, friction);                                                    \
+  }                                                                                                 \
+  }

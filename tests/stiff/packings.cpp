@@ -12,8 +12,10 @@
 
 namespace stiff_test {
 
-std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax) {
+std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax,
+                       int seed) {
   std::string t = dem::small_scene_text(count, pressure, friction, "fire", ufr_relax);
+  t.replace(t.find("seed = 11"), 9, "seed = " + std::to_string(seed));
   const std::string key = "unbalanced_force_ratio = " + std::to_string(ufr_relax);
   t.replace(t.find(key), key.size(), "unbalanced_force_ratio = " + std::to_string(ufr_compress));  // compress's
   return t;

@@ -64,7 +64,8 @@ Relaxed relax_newton(const dem::State& state, const dem::HertzMindlin& law, int 
 // The small scene of tests/dem/small_scene.hpp with its own equilibrium target for each stage:
 // the frictionless compress stage only needs to be jammed near the target (1e-2, as in
 // data/scenes/quick.toml), the relax stage settles the packing.
-std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax);
+std::string scene_text(int count, double pressure, double friction, double ufr_compress, double ufr_relax,
+                       int seed = 11);
 
 // Runs a scene given as text from its gas to the end, and prints its size, steps and time.
 dem::Engine run_scene_text(const std::string& text);

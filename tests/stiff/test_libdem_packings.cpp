@@ -282,8 +282,7 @@ TEST(LibdemPackings, NearIsostaticAtLowPressure) {
 // then relaxed back to the isotropic pressure (the scene's relax stage): contacts that slid are
 // left exactly on the cap. `seed` is the scene's.
 dem::Engine relaxed_after_shear(double mu, int seed) {
-  std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4);
-  full.replace(full.find("seed = 11"), 9, "seed = " + std::to_string(seed));
+  const std::string full = scene_text(500, reference_pressure, mu, 1e-2, 1e-4, seed);
   const std::string head = full.substr(0, full.find("[[stage]]\nkind = \"relax\""));
   dem::Engine e = stiff_test::run_scene_text(head);  // generate + frictionless compress
   e.set_friction(mu);

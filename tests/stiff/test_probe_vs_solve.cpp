@@ -278,8 +278,7 @@ std::int64_t at_cap_after_prerelaxation(const dem::Engine& e, double tolerance) 
 // the new alike), not on the path.
 dem::Engine sheared_packing(double mu, int count = 500) {
   for (int seed = 11; seed < 27; ++seed) {
-    std::string full = scene_text(count, reference_pressure, mu, 1e-2, 1e-4);
-    full.replace(full.find("seed = 11"), 9, "seed = " + std::to_string(seed));
+    const std::string full = scene_text(count, reference_pressure, mu, 1e-2, 1e-4, seed);
     dem::Engine e = stiff_test::run_scene_text(full.substr(0, full.find("[[stage]]\nkind = \"relax\"")));  // generate + compress
     e.set_friction(mu);
     e.initialise_forces();
