@@ -9,6 +9,8 @@ add_library(dem
   pair_gather_avx2.cpp
   observables.cpp
   engine.cpp
+  drift_scalar.cpp
+  drift_avx512.cpp
   servo.cpp
   scene.cpp
   stages.cpp
@@ -35,9 +37,12 @@ target_compile_options(dem PRIVATE -fno-math-errno)
 # scalar one does (the choice of kernel never changes a result).
 set_source_files_properties(pair_sweep_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # GCC 12 warns "may be used uninitialized" inside its own intrinsics (gathers, sqrt, conversions
-# start from an _mm*_undefined_* source): false positives, silenced for these two files.
+# start from an _mm*_undefined_* source): false positives, silenced for these files.
 set_source_files_properties(pair_sweep_avx2.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
 set_source_files_properties(pair_gather_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+set_source_files_properties(drift_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(drift_avx512.cpp PROPERTIES COMPILE_OPTIONS
+  "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
 set_source_files_properties(pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "libdem/drift.hpp"
 #include "libdem/forces.hpp"
 #include "libdem/reduce.hpp"
 
@@ -211,34 +212,29 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
   const bool listed = at_build.size() == p.size();
   double max_disp2 = 0;
   if (alpha == 0.0 && listed) {
-    // The common case (FIRE, or undamped Verlet) on raw views: the same arithmetic as below.
-    const double half_dt = 0.5 * dt;
-    const UndampedKick kick = UndampedKick::of(p, kick_factors(half_dt));
-    Vec3* x = p.position.data();
-    const Vec3* v = p.velocity.data();
-    const Vec3* x0 = at_build.data();
-    const Mat3 Hc = H, Hi = H_inv;
-    // On the way, the force routine's per-particle records (what its pair sweep reads): one
-    // pass over the particles instead of two.
+    // The common case (FIRE, or undamped Verlet) on plain arrays (drift.hpp), writing on the way
+    // the force routine's per-particle records (what its pair sweep reads): one pass over the
+    // particles instead of two. In the sweep's blocks of particles, so each thread writes the
+    // records of the particles whose pairs it sweeps.
     const bool friction = law_.friction > 0.0;
-    const int stride = grain_stride(friction);
-    double* grain = grain_records(workspace_, p.size(), friction);
-    const double* R = p.radius.data();
-    const Vec3* w = spins ? p.angular_velocity.data() : nullptr;
+    auto raw = [](auto& v) { return v.empty() ? nullptr : v.data()->data(); };
+    sweep::DriftInput in{};
+    in.position = raw(p.position);
+    in.velocity = raw(p.velocity);
+    in.angular_velocity = spins ? raw(p.angular_velocity) : nullptr;
+    in.force = raw(p.force);
+    in.torque = spins ? raw(p.torque) : nullptr;
+    in.kick_factor = kick_factors(0.5 * dt);
+    in.position_at_build = at_build.data()->data();
+    in.radius = p.radius.data();
+    in.grain_stride = grain_stride(friction);
+    in.grain = grain_records(workspace_, p.size(), friction);
+    in.dt = dt;
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) in.H_inv[3 * a + b] = H_inv(a, b), in.H[3 * a + b] = H(a, b);
+    const auto drift = force_kernel() == ForceKernel::avx512 ? sweep::drift_avx512 : sweep::drift_scalar;
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
-    for (std::int64_t a = 0; a < n; ++a) {
-      kick(a);
-      x[a] += dt * (Hi * v[a]);
-      max_disp2 = std::max(max_disp2, (Hc * (x[a] - x0[a])).squaredNorm());
-      double* g = grain + stride * a;
-      for (int c = 0; c < 3; ++c) g[c] = x[a][c];
-      g[3] = R[a];
-      if (friction) {
-        for (int c = 0; c < 3; ++c) g[4 + c] = v[a][c], g[8 + c] = w[a][c];
-        g[7] = 0.0;
-        for (int c = 11; c < 16; ++c) g[c] = 0.0;
-      }
-    }
+    for (std::int64_t b = 0; b < n; b += pair_block) max_disp2 = std::max(max_disp2, drift(in, b, std::min(n, b + pair_block)));
     workspace_.grain_current = true;
     return max_disp2;
   }
@@ -313,10 +309,13 @@ void Engine::advance(const Mat3& D) {
   const double max_disp2 = kick_and_drift(dt, state_.cell.H.inverse());
   const bool listed = state_.pairs.position_at_build.size() == state_.particles.size();
   if (!listed || needs_rebuild(state_.pairs, max_disp2, state_.cell)) rebuild_pairs();
-  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_, PairForceOutput::deferred);
+  // The second half-kick undamped: in the force routine's gather (bitwise Engine::kick's).
+  const bool kick_in_gather = kick_damping() == 0.0 && (law_.friction > 0.0) == state_.particles.rotates();
+  const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_, PairForceOutput::deferred,
+                                         kick_in_gather ? kick_factors(0.5 * dt) : nullptr);
   pair_forces_deferred_ = law_.friction > 0.0;
   stress_ = s.stress;
-  kick(0.5 * dt);
+  if (!kick_in_gather) kick(0.5 * dt);
   if (settings_.relaxation == Relaxation::fire) fire_mix();
 
   state_.time += dt;

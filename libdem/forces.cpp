@@ -224,7 +224,7 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
 // the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
 // zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
 template <bool Friction>
-void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records) {
+void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records, const double* kick_factor) {
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
   const Vec3* pair_force = state.pair_forces.force.data();
@@ -237,7 +237,9 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
     // The same sums on AVX registers (pair_gather_avx2.cpp), in blocks of particles.
     auto raw = [](auto* v) { return reinterpret_cast<double*>(const_cast<Vec3*>(v)); };  // Vec3: 3 doubles
     const sweep::GatherInput g{adjacency_offset, adjacency,           raw(pair_force), record,
-                               radius,           raw(particle_force), raw(particle_torque)};
+                               radius,           raw(particle_force), raw(particle_torque),
+                               kick_factor,      raw(state.particles.velocity.data()),
+                               raw(state.particles.angular_velocity.data())};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::int64_t b = 0; b < n; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
@@ -263,17 +265,21 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
     }
     particle_force[i] = f;
     if constexpr (Friction) particle_torque[i] = t;
+    if (kick_factor) {  // the second half-kick, as Engine::kick
+      state.particles.velocity[i] += kick_factor[2 * i] * f;
+      if constexpr (Friction) state.particles.angular_velocity[i] += kick_factor[2 * i + 1] * t;
+    }
   }
 }
 
 // One kernel per scene kind, chosen once: a frictionless scene never touches history or spins.
 template <bool Friction>
 ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                      State& state, ForceWorkspace& workspace, bool defer_pair_forces) {
+                      State& state, ForceWorkspace& workspace, bool defer_pair_forces, const double* kick_factor) {
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
   if constexpr (Friction) workspace.record.resize(state.pairs.size());
   const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace, Friction, Friction && defer_pair_forces);
-  gather<Friction>(state, workspace.record);
+  gather<Friction>(state, workspace.record, kick_factor);
   return s;
 }
 
@@ -286,7 +292,8 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 }
 
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                             State& state, ForceWorkspace& workspace, PairForceOutput output) {
+                             State& state, ForceWorkspace& workspace, PairForceOutput output,
+                             const double* kick_factor) {
   const std::size_t n_pairs = state.pairs.size();
   const bool defer = output == PairForceOutput::deferred && law.friction > 0.0;
   if (defer) clear_pair_forces(state.pair_forces);  // none from here until fill_pair_forces
@@ -302,9 +309,11 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
       state.history.normal.assign(n_pairs, Vec3::Zero());
       state.history.sliding.assign(n_pairs, 0);
     }
-    return evaluate<true>(law, cell_increment, dt, state, workspace, defer);
+    return evaluate<true>(law, cell_increment, dt, state, workspace, defer, kick_factor);
   }
-  return evaluate<false>(law, cell_increment, dt, state, workspace, false);
+  if (kick_factor && p.rotates())
+    throw std::logic_error("evaluate_forces: a half-kick of spins without friction (no torque is computed)");
+  return evaluate<false>(law, cell_increment, dt, state, workspace, false, kick_factor);
 }
 
 void fill_pair_forces(const HertzMindlin& law, State& state, ForceWorkspace& workspace) {

@@ -23,7 +23,7 @@ struct ForceSummary {
 // the same result.
 struct ForceWorkspace {
   // Per pair (friction only), what the gather reads: F, n x F (exact zeros when the pair is not
-  // touching), delta, in one cache line. The pair sweep writes it once; the gather turns it into
+  // touching), delta (any finite value then: it only multiplies the zero n x F), in one cache line. The pair sweep writes it once; the gather turns it into
   // both particles' forces and torques (-arm n x F), so the cross product is not done twice, the
   // normal is not read again, and each of the gather's random reads is one line.
   struct alignas(64) PairRecord {
@@ -57,10 +57,15 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
 // friction they are always filled (the gather reads the pair forces).
 enum class PairForceOutput { filled, deferred };
 
-// The same with caller-owned scratch memory (the engine keeps one across steps).
+// The same with caller-owned scratch memory (the engine keeps one across steps). With
+// kick_factor (half_dt / m, half_dt / I per particle) the routine also does the DEM step's second
+// undamped half-kick, v += kick_factor[2 a] F and with friction w += kick_factor[2 a + 1] T, as
+// each particle's sums are complete, which saves the step a pass over the particles. Not for
+// spins without friction (they get no new torque): std::logic_error.
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state, ForceWorkspace& workspace,
-                             PairForceOutput output = PairForceOutput::filled);
+                             PairForceOutput output = PairForceOutput::filled,
+                             const double* kick_factor = nullptr);
 
 // state.pair_forces from the current positions and tangential history: bitwise what the last
 // evaluate_forces would have stored (the history it left holds each touching pair's f_T, and

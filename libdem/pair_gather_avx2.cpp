@@ -12,6 +12,18 @@ namespace dem::sweep {
 
 namespace {
 
+// The second half-kick of particle i from its new force and torque: v + (kv F), lane by lane,
+// as Engine::kick.
+template <bool Friction>
+inline void kick(const GatherInput& g, __m256i xyz, std::int64_t i, __m256d f, __m256d t) {
+  double* v = g.velocity + 3 * i;
+  _mm256_maskstore_pd(v, xyz, _mm256_add_pd(_mm256_maskload_pd(v, xyz), _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * i]), f)));
+  if constexpr (Friction) {
+    double* w = g.angular_velocity + 3 * i;
+    _mm256_maskstore_pd(w, xyz, _mm256_add_pd(_mm256_maskload_pd(w, xyz), _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * i + 1]), t)));
+  }
+}
+
 template <bool Friction>
 void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
   // Lanes x, y, z of a Vec3: never reads the 4th double, which may be past the array's end.
@@ -38,7 +50,30 @@ void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
     }
     _mm256_maskstore_pd(g.particle_force + 3 * i, xyz, f);
     if constexpr (Friction) _mm256_maskstore_pd(g.particle_torque + 3 * i, xyz, t);
+    if (g.kick_factor) kick<Friction>(g, xyz, i, f, t);
   }
+}
+
+// Four (x, y, z, any) vectors <-> the 12 doubles x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3.
+inline void pack4(const __m256d (&v)[4], __m256d (&out)[3]) {
+  out[0] = _mm256_blend_pd(v[0], _mm256_permute4x64_pd(v[1], _MM_SHUFFLE(0, 0, 0, 0)), 0b1000);
+  out[1] = _mm256_blend_pd(_mm256_permute4x64_pd(v[1], _MM_SHUFFLE(0, 0, 2, 1)),
+                           _mm256_permute4x64_pd(v[2], _MM_SHUFFLE(1, 0, 0, 0)), 0b1100);
+  out[2] = _mm256_blend_pd(_mm256_permute4x64_pd(v[3], _MM_SHUFFLE(2, 1, 0, 0)),
+                           _mm256_permute4x64_pd(v[2], _MM_SHUFFLE(2, 2, 2, 2)), 0b0001);
+}
+
+inline void store_packed(double* p, const __m256d (&v)[4]) {
+  __m256d packed[3];
+  pack4(v, packed);
+  for (int r = 0; r < 3; ++r) _mm256_storeu_pd(p + 4 * r, packed[r]);
+}
+
+// p[c] = p[c] + increment: the four particles' 12 doubles, each with its own increment.
+inline void add_packed(double* p, const __m256d (&increment)[4]) {
+  __m256d packed[3];
+  pack4(increment, packed);
+  for (int r = 0; r < 3; ++r) _mm256_storeu_pd(p + 4 * r, _mm256_add_pd(_mm256_loadu_pd(p + 4 * r), packed[r]));
 }
 
 // Four particles at a time, their entries in lockstep: four independent chains of additions in
@@ -79,9 +114,18 @@ void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
           f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_maskload_pd(r, xyz), flip));
         }
       }
-    for (int q = 0; q < 4; ++q) {
-      _mm256_maskstore_pd(g.particle_force + 3 * (i + q), xyz, f[q]);
-      if constexpr (Friction) _mm256_maskstore_pd(g.particle_torque + 3 * (i + q), xyz, t[q]);
+    // The four particles' vectors are 12 consecutive doubles of each array: packed into three
+    // registers and stored whole (masked stores are slow on AMD).
+    store_packed(g.particle_force + 3 * i, f);
+    if constexpr (Friction) store_packed(g.particle_torque + 3 * i, t);
+    if (g.kick_factor) {
+      __m256d dv[4], dw[4];
+      for (int q = 0; q < 4; ++q) {
+        dv[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q)]), f[q]);
+        if constexpr (Friction) dw[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q) + 1]), t[q]);
+      }
+      add_packed(g.velocity + 3 * i, dv);
+      if constexpr (Friction) add_packed(g.angular_velocity + 3 * i, dw);
     }
   }
   gather_range<Friction>(g, i, end);

@@ -36,7 +36,8 @@ struct Input {
   double* overlap;
   double* distance;
   // ... and with friction the tangential history (read and advanced) and the gather's record of
-  // each pair: 8 doubles, F, n x F, delta, 0, in one 64-byte line (64-byte aligned), so that the
+  // each pair: 8 doubles, F, n x F, delta, 0, in one 64-byte line (64-byte aligned; a pair out
+  // of contact has zero F and n x F, and delta is then any finite value), so that the
   // gather's random reads of the second side touch one cache line per pair, not three.
   double* tangential_force;
   double* history_normal;
@@ -99,6 +100,11 @@ struct GatherInput {
   const double* radius;
   double* particle_force;         // 3 per particle
   double* particle_torque;        // 3 per particle (friction only)
+  // The DEM step's second half-kick, done as each particle's sums are complete (null: none):
+  // v += kick_factor[2 i] F, and with friction w += kick_factor[2 i + 1] T, as Engine::kick.
+  const double* kick_factor;
+  double* velocity;               // 3 per particle
+  double* angular_velocity;       // 3 per particle (friction only)
 };
 
 // Particles [begin, end).

@@ -70,9 +70,21 @@ struct Avx2Pack {
       _mm256_storeu_pd(p + 24 + 4 * h, _mm256_permute2f128_pd(t1, t3, 0x31));
     }
   }
+  static void store_zero_records(double* p) {
+    for (int h = 0; h < 8; ++h) _mm256_storeu_pd(p + 4 * h, _mm256_setzero_pd());
+  }
+  static bool any_set(const double* p) {
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p));
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 4));
+    const __m256i c = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p + 8));
+    const __m256i x = _mm256_or_si256(_mm256_or_si256(a, b), c);
+    return !_mm256_testz_si256(x, x);
+  }
+  // As Avx512Pack::store_flags, four bytes in one store.
   static void store_flags(std::uint8_t* p, M m) {
-    const int b = _mm256_movemask_pd(m);
-    for (int l = 0; l < W; ++l) p[l] = (b >> l) & 1;
+    std::uint32_t x = (static_cast<std::uint32_t>(_mm256_movemask_pd(m)) * 0x01010101u) & 0x08040201u;
+    x = ((x + 0x7f7f7f7fu) & 0x80808080u) >> 7;
+    __builtin_memcpy(p, &x, 4);
   }
   static void to_array(D x, double* out) { _mm256_storeu_pd(out, x); }
 

@@ -105,8 +105,23 @@ struct Avx512Pack {
     transpose(c, rows);
     for (int l = 0; l < 8; ++l) _mm512_storeu_pd(p + 8 * l, rows[l]);
   }
+  // Byte l = bit l of m, all eight in one store: m copied to every byte, byte l keeps its bit l,
+  // and adding 0x7f to a byte carries into its top bit exactly when that bit was set.
+  // W records of 8 zeros.
+  static void store_zero_records(double* p) {
+    for (int l = 0; l < 8; ++l) _mm512_storeu_pd(p + 8 * l, _mm512_setzero_pd());
+  }
+  // Whether any of the 3 W doubles at p has a bit set (-0 counts: a test that may only send a
+  // pack to the full law, never keep one from it).
+  static bool any_set(const double* p) {
+    const __m512i a = _mm512_loadu_si512(p), b = _mm512_loadu_si512(p + 8), c = _mm512_loadu_si512(p + 16);
+    const __m512i x = _mm512_or_si512(_mm512_or_si512(a, b), c);
+    return _mm512_test_epi64_mask(x, x) != 0;
+  }
   static void store_flags(std::uint8_t* p, M m) {
-    for (int l = 0; l < W; ++l) p[l] = (m >> l) & 1u;
+    std::uint64_t x = (static_cast<std::uint64_t>(m) * 0x0101010101010101ull) & 0x8040201008040201ull;
+    x = ((x + 0x7f7f7f7f7f7f7f7full) & 0x8080808080808080ull) >> 7;
+    __builtin_memcpy(p, &x, 8);  // little-endian: byte l is pair k + l
   }
   static void to_array(D x, double* out) { _mm512_storeu_pd(out, x); }
 

@@ -41,6 +41,19 @@ struct ScalarPack {
   static void store_records(double* p, const D (&cols)[8]) {
     for (int c = 0; c < 8; ++c) p[c] = cols[c];
   }
+  static void store_zero_records(double* p) {
+    for (int f = 0; f < 8; ++f) p[f] = 0.0;
+  }
+  // Whether any of the 3 doubles at p has a bit set (-0 counts; Avx512Pack::any_set).
+  static bool any_set(const double* p) {
+    std::uint64_t bits = 0;
+    for (int c = 0; c < 3; ++c) {
+      std::uint64_t b;
+      __builtin_memcpy(&b, p + c, 8);
+      bits |= b;
+    }
+    return bits != 0;
+  }
   static void store_flags(std::uint8_t* p, M m) { *p = m ? 1 : 0; }
   static void to_array(D x, double* out) { out[0] = x; }
 

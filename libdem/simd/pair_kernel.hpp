@@ -145,19 +145,19 @@ struct Virial {
 };
 
 // The geometry of pairs k .. k + W - 1: branch, distance, normal, overlap, Hertz force and
-// stiffness, from the particles' records (G columns: s, R, and with G = 8 also v).
-template <class P, int G>
+// stiffness, from the particles' records (columns s and R).
+template <class P>
 struct Geometry {
   using D = typename P::D;
-  D gi[G], gj[G];
+  D gi[4], gj[4];
   V3<P> ds, l, n;
   D r, overlap, R_eff, a, f_N, K_N;
   typename P::M touching;
 };
 
-template <class P, int G>
-inline Geometry<P, G> geometry(const Input& in, const Constants<P>& c, std::int64_t k) {
-  Geometry<P, G> g;
+// The separation alone: enough to tell which pairs touch.
+template <class P>
+inline void separation(const Input& in, const Constants<P>& c, std::int64_t k, Geometry<P>& g) {
   // Both particles' records (pair_sweep.hpp) by row loads and transposes.
   P::columns(in.grain, in.grain_stride, in.first + k, g.gi);
   P::columns(in.grain, in.grain_stride, in.second + k, g.gj);
@@ -166,21 +166,33 @@ inline Geometry<P, G> geometry(const Input& in, const Constants<P>& c, std::int6
   g.ds = (V3<P>{g.gj[0], g.gj[1], g.gj[2]} + shift) - V3<P>{g.gi[0], g.gi[1], g.gi[2]};
   g.l = c.H * g.ds;
   g.r = P::sqrt(dot(g.l, g.l));
-  const typename P::D Ri = g.gi[3], Rj = g.gj[3];
-  g.overlap = (Ri + Rj) - g.r;
+  g.overlap = (g.gi[3] + g.gj[3]) - g.r;
   g.touching = P::gt(g.overlap, c.zero);
+}
+
+// The rest: normal, Hertz force and stiffness (NaN where not touching: discarded by the callers).
+template <class P>
+inline void contact(const Constants<P>& c, Geometry<P>& g) {
+  const typename P::D Ri = g.gi[3], Rj = g.gj[3];
   // One division for the three components (the divider is the sweep's narrowest unit).
   g.n = scaled(g.l, c.one / g.r);
   g.R_eff = Ri * Rj / (Ri + Rj);
-  g.a = P::sqrt(g.R_eff * g.overlap);  // NaN where not touching: discarded by the callers
+  g.a = P::sqrt(g.R_eff * g.overlap);
   g.f_N = c.normal_force_factor * g.a * g.overlap;
   g.K_N = c.normal_stiffness_factor * g.a;
+}
+
+template <class P>
+inline Geometry<P> geometry(const Input& in, const Constants<P>& c, std::int64_t k) {
+  Geometry<P> g;
+  separation(in, c, k, g);
+  contact(c, g);
   return g;
 }
 
 // state.pair_forces of pairs k .. (zeros where not touching), given their F.
-template <class P, int G>
-inline void store_pair_forces(const Input& in, const Constants<P>& c, std::int64_t k, const Geometry<P, G>& g,
+template <class P>
+inline void store_pair_forces(const Input& in, const Constants<P>& c, std::int64_t k, const Geometry<P>& g,
                               const V3<P>& F) {
   const V3<P> none{c.zero, c.zero, c.zero};
   store3(in.force + 3 * k, select<P>(g.touching, F, none));
@@ -197,30 +209,40 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
                      int slot) {
   using D = typename P::D;
   using M = typename P::M;
-  const Geometry<P, Friction ? 8 : 4> g = geometry<P, Friction ? 8 : 4>(in, c, k);
+  Geometry<P> g;
+  separation(in, c, k, g);
   const M touching = g.touching;
+  const V3<P> none{c.zero, c.zero, c.zero};
+  if constexpr (Friction && !Tail) {
+    // A pack of pairs none of which touches now or touched at the last evaluation (build_pairs
+    // lists, per block of particles, the pairs touching at the build first, so the listed pairs
+    // in the skin come in whole packs): their history is zero and stays so (a pair without a
+    // stored normal has no stored force and no sliding flag), their F and n x F are zeros.
+    // What the law would store, without the law, and without the normal, the divisions and the
+    // transposes. The record's delta is left zero too: the gather multiplies it into zero torques
+    // only, so any finite value gives its sums bitwise.
+    if (!P::any(touching) && !P::any_set(in.history_normal + 3 * k)) {
+      P::store_zero_records(in.gather_record + 8 * k);
+      if (in.force) {
+        g.n = none;
+        g.f_N = c.zero;
+        store_pair_forces(in, c, k, g, none);
+      }
+      for (int e = 0; e < 9; ++e) virial.lane[slot][e] = virial.lane[slot][e] + c.zero;
+      return;
+    }
+  }
+  contact(c, g);
   const V3<P>& n = g.n;
   V3<P> F = scaled(g.f_N, n);
-  const V3<P> none{c.zero, c.zero, c.zero};
   if constexpr (Friction) {
     const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
     const M has_history = P::gt(dot(n_old, n_old), c.zero);
-    if constexpr (!Tail) {
-      // A pack of pairs none of which touches now or touched at the last evaluation (build_pairs
-      // lists, per block of particles, the pairs touching at the build first, so the listed
-      // pairs in the skin come in whole packs): their history is zero and stays so (a pair without a stored normal has no
-      // stored force and no sliding flag), their record and terms are zeros. What the law
-      // would store, without the law.
-      if (!P::any(touching) && !P::any(has_history)) {
-        const D zeros[8] = {c.zero, c.zero, c.zero, c.zero, c.zero, c.zero, g.overlap, c.zero};
-        P::store_records(in.gather_record + 8 * k, zeros);
-        if (in.force) store_pair_forces(in, c, k, g, none);
-        for (int e = 0; e < 9; ++e) virial.lane[slot][e] = virial.lane[slot][e] + c.zero;
-        return;
-      }
-    }
     const D K_T = c.tangential_stiffness_factor * g.a;
-    const V3<P> v_i{g.gi[4], g.gi[5], g.gi[6]}, v_j{g.gj[4], g.gj[5], g.gj[6]};
+    D vi[4], vj[4];
+    P::columns(in.grain + 4, in.grain_stride, in.first + k, vi);
+    P::columns(in.grain + 4, in.grain_stride, in.second + k, vj);
+    const V3<P> v_i{vi[0], vi[1], vi[2]}, v_j{vj[0], vj[1], vj[2]};
     const V3<P> v_rel = v_j - v_i;
     V3<P> dl;
     if constexpr (CellMoves) dl = (c.cell_increment * g.ds - c.dH_Hinv_dt * v_rel) + scaled(c.dt, v_rel);
@@ -314,7 +336,7 @@ void sweep(const Input& in, std::int64_t begin, std::int64_t end, bool friction,
 // so bitwise what the sweep would have stored.
 template <class P>
 inline void pair_forces_at(const Input& in, const Constants<P>& c, std::int64_t k, bool friction) {
-  const Geometry<P, 4> g = geometry<P, 4>(in, c, k);
+  const Geometry<P> g = geometry<P>(in, c, k);
   V3<P> F = scaled(g.f_N, g.n);
   if (friction) F = F + load3<P>(in.tangential_force + 3 * k);
   store_pair_forces(in, c, k, g, F);

@@ -139,6 +139,101 @@ TEST(Engine, EveryPairForceIsTheContactLaws) {
   select_force_kernel(before);
 }
 
+// A frictional packing with random velocities and spins, and pairs in the skin (idle packs of
+// the pair sweep), for the gather tests below.
+State moving_packing(const Scene& scene) {
+  Engine e = make_engine(scene, generate_gas(scene));
+  advance(e, scene, 1500);
+  State s = e.state();
+  std::mt19937 rng(5);
+  std::normal_distribution<double> z(0.0, 1.0);
+  const double R = s.particles.radius[0], dt = s.time_step;
+  for (std::size_t p = 0; p < s.particles.size(); ++p) {
+    s.particles.velocity[p] = 1e-6 * R / dt * Vec3(z(rng), z(rng), z(rng));
+    s.particles.angular_velocity[p] = 1e-6 / dt * Vec3(z(rng), z(rng), z(rng));
+  }
+  return s;
+}
+
+// The gather (and the sweep's per-pair record it reads) against the sums written out here from
+// the pair forces: each particle's force and torque, -(R - delta / 2) n x F per pair, summed over
+// its pairs in adjacency order, bitwise, pairs out of contact included (with their own overlap,
+// whatever the sweep stored for them), for every kernel.
+TEST(Engine, GatherSumsEachParticlesPairsInAdjacencyOrder) {
+  const Scene scene = small_scene(401, 1e6, 0.4);
+  const State start = moving_packing(scene);
+  const HertzMindlin law = HertzMindlin::of(scene.material, 0.4);
+  const ForceKernel before = force_kernel();
+  for (ForceKernel kernel : {ForceKernel::scalar, ForceKernel::avx2, ForceKernel::avx512}) {
+    if (!force_kernel_supported(kernel)) continue;
+    select_force_kernel(kernel);
+    State s = start;
+    evaluate_forces(law, Mat3::Zero(), s.time_step, s);
+    const PairList& list = s.pairs;
+    const PairForces& pf = s.pair_forces;
+    int apart = 0, mismatched = 0;
+    for (std::size_t k = 0; k < list.size(); ++k) apart += pf.overlap[k] <= 0;
+    for (std::size_t i = 0; i < s.particles.size(); ++i) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (std::int32_t e = list.adjacency_offset[i]; e < list.adjacency_offset[i + 1]; ++e) {
+        const std::size_t k = static_cast<std::size_t>(list.adjacency[e] >> 1);
+        f += ((list.adjacency[e] & 1) ? 1.0 : -1.0) * pf.force[k];
+        t -= (s.particles.radius[i] - 0.5 * pf.overlap[k]) * pf.normal[k].cross(pf.force[k]);
+      }
+      mismatched += std::memcmp(f.data(), s.particles.force[i].data(), sizeof f) != 0;
+      mismatched += std::memcmp(t.data(), s.particles.torque[i].data(), sizeof t) != 0;
+    }
+    std::printf("  %s: %zu pairs, %d apart\n", force_kernel_name(kernel), list.size(), apart);
+    EXPECT_GT(apart, 100);  // idle packs were swept
+    EXPECT_EQ(mismatched, 0) << force_kernel_name(kernel);
+  }
+  select_force_kernel(before);
+}
+
+// The DEM step's second half-kick done in the gather (evaluate_forces with kick factors) against
+// the kick done after it, v + (h / m) F and w + (h / I) T: bitwise, with and without friction.
+TEST(Engine, HalfKickInTheGatherIsTheKickAfterIt) {
+  const Scene scene = small_scene(401, 1e6, 0.4);
+  const State frictional = moving_packing(scene);
+  State frictionless = frictional;
+  frictionless.particles.angular_velocity.clear();
+  frictionless.particles.torque.clear();
+  frictionless.history = ContactHistory{};
+  const double h = 0.5 * frictional.time_step;
+  std::vector<double> factor;
+  for (std::size_t a = 0; a < frictional.particles.size(); ++a) {
+    factor.push_back(h / frictional.particles.mass[a]);
+    factor.push_back(h / frictional.particles.inertia[a]);
+  }
+  const ForceKernel before = force_kernel();
+  for (ForceKernel kernel : {ForceKernel::scalar, ForceKernel::avx2, ForceKernel::avx512}) {
+    if (!force_kernel_supported(kernel)) continue;
+    select_force_kernel(kernel);
+    for (double mu : {0.4, 0.0}) {
+      const HertzMindlin law = HertzMindlin::of(scene.material, mu);
+      State kicked = mu > 0 ? frictional : frictionless, after = kicked;
+      ForceWorkspace w1, w2;
+      evaluate_forces(law, Mat3::Zero(), 2 * h, kicked, w1, PairForceOutput::filled, factor.data());
+      evaluate_forces(law, Mat3::Zero(), 2 * h, after, w2);
+      Particles& p = after.particles;
+      for (std::size_t a = 0; a < p.size(); ++a) {
+        p.velocity[a] += factor[2 * a] * p.force[a];
+        if (mu > 0) p.angular_velocity[a] += factor[2 * a + 1] * p.torque[a];
+      }
+      EXPECT_TRUE(same_bits(kicked.particles.velocity, p.velocity)) << force_kernel_name(kernel) << " mu " << mu;
+      EXPECT_TRUE(same_bits(kicked.particles.angular_velocity, p.angular_velocity)) << force_kernel_name(kernel);
+      EXPECT_FALSE(same_bits(kicked.particles.velocity, (mu > 0 ? frictional : frictionless).particles.velocity));
+    }
+    // Spins without friction get no torque, so no kick from this routine.
+    State spinning = frictional;
+    ForceWorkspace w;
+    EXPECT_THROW(evaluate_forces(HertzMindlin::of(scene.material, 0.0), Mat3::Zero(), 2 * h, spinning, w,
+                                 PairForceOutput::filled, factor.data()),
+                 std::logic_error);
+  }
+  select_force_kernel(before);
+}
+
 TEST(Engine, StepsThenRestartThenStepsEqualsStraightRun) {
   const Scene scene = small_scene(400, 1e6, 0.4);
   Engine straight = make_engine(scene, generate_gas(scene));
