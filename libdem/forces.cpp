@@ -1,5 +1,7 @@
 #include "libdem/forces.hpp"
 
+#include <omp.h>
+
 #include "libdem/pair_sweep.hpp"
 #include "libdem/reduce.hpp"
 
@@ -205,15 +207,26 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
   double kn_max = 0, kt_max = 0;
-  // Contiguous chunks per thread, as the particle loops share out the particles: each thread's
-  // pairs are mostly of its own particles (and the gather's reads of its own records).
-#pragma omp parallel for schedule(static) reduction(max : kn_max, kt_max) if (n > parallel_threshold)
-  for (std::int64_t c = 0; c < n_chunks; ++c) {
-    sweep::ChunkResult r;
-    kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
-    for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
-    kn_max = std::max(kn_max, r.max_normal_stiffness);
-    kt_max = std::max(kt_max, r.max_tangential_stiffness);
+  // Contiguous chunks per thread, as the particle loops share out the particles (each thread's
+  // pairs are then mostly of its own particles), with about equal numbers of pairs: the half list
+  // gives the early blocks more pairs than the late ones (their particles' neighbours have the
+  // higher indices more often, the periodic images among them). Which thread sweeps a chunk
+  // changes no result: each chunk's sums are its own.
+#pragma omp parallel reduction(max : kn_max, kt_max) if (n > parallel_threshold)
+  {
+    const std::int64_t threads = omp_get_num_threads(), t = omp_get_thread_num();
+    const std::int64_t pairs = bounds.back();
+    auto first_chunk = [&](std::int64_t share) {  // the first chunk at or after pair pairs * share / threads
+      return std::lower_bound(bounds.begin(), bounds.end() - 1, pairs * share / threads) - bounds.begin();
+    };
+    const std::int64_t c_end = t + 1 == threads ? n_chunks : first_chunk(t + 1);
+    for (std::int64_t c = t == 0 ? 0 : first_chunk(t); c < c_end; ++c) {
+      sweep::ChunkResult r;
+      kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
+      for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
+      kn_max = std::max(kn_max, r.max_normal_stiffness);
+      kt_max = std::max(kt_max, r.max_tangential_stiffness);
+    }
   }
   Mat3 virial = Mat3::Zero();
   for (const Mat3& v : partial) virial += v;

@@ -293,6 +293,25 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   }
 }
 
+// What pairs k .. k + count - 1 will touch, asked for `prefetch_distance` pairs ahead of their
+// turn: the second particle's record (its index jumps, so no hardware prefetcher foresees it,
+// and in a block next to the other thread's particles another core wrote it in the drift), and,
+// for writing, the pair's gather record (which the other thread's gather may have read, and a
+// store to it would wait for the line). A prefetch changes no value. Measured at 10,000 spheres:
+// 3-7 % off the step with two threads, none lost with one.
+constexpr std::int64_t prefetch_distance = 48;
+template <bool Friction>
+inline void prefetch_pairs(const Input& in, std::int64_t k, int count) {
+  for (int l = 0; l < count; ++l) {
+    const double* gj = in.grain + static_cast<std::int64_t>(in.grain_stride) * in.second[k + l];
+    __builtin_prefetch(gj);
+    if constexpr (Friction) {
+      __builtin_prefetch(gj + 8);
+      __builtin_prefetch(in.gather_record + 8 * (k + l), 1);
+    }
+  }
+}
+
 // The sweep of pairs [begin, end): the whole octets on pack P (8 / W packs each), the pairs after
 // them on ScalarPack, in the virial's serial tail.
 template <class P, bool Friction, bool CellMoves>
@@ -304,8 +323,10 @@ void sweep_range(const Input& input, std::int64_t begin, std::int64_t end, Chunk
   Virial<P> virial = Virial<P>::zero();
   const std::int64_t octets_end = begin + (end - begin) / 8 * 8;
   std::int64_t k = begin;
-  for (int slot = 0; k < octets_end; k += W, slot = (slot + 1) % Virial<P>::slots)
+  for (int slot = 0; k < octets_end; k += W, slot = (slot + 1) % Virial<P>::slots) {
+    if (k + prefetch_distance + W <= end) prefetch_pairs<Friction>(in, k + prefetch_distance, W);
     pairs_at<P, Friction, CellMoves, false>(in, c, k, maxima, virial, slot);
+  }
   double kn[W], kt[W];
   P::to_array(maxima.kn_max, kn);
   P::to_array(maxima.kt_max, kt);
