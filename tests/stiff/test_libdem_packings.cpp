@@ -354,6 +354,15 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
     n_cap += rattlers.active_contact[c];
     worst_cap = std::max(worst_cap, std::abs(net.tangential_force[c].norm() / (mu * net.normal_force[c]) - 1));
   }
+  {
+    int near[3] = {0, 0, 0};  // active contacts not flagged, within 1e-3, 1e-5, 1e-7 of the cap
+    for (std::size_t c = 0; c < net.n_contacts(); ++c) {
+      if (net.sliding[c] || !rattlers.active_contact[c]) continue;
+      const double margin = 1 - net.tangential_force[c].norm() / (mu * net.normal_force[c]);
+      for (int b = 0; b < 3; ++b) near[b] += margin < std::pow(10.0, -3 - 2 * b);
+    }
+    std::printf("  below the cap, not flagged: %d within 1e-3, %d within 1e-5, %d within 1e-7\n", near[0], near[1], near[2]);
+  }
   std::printf("  relaxed: %zu of %zu contacts at the cap (| |f_T| / mu f_N - 1 | <= %.1e), %zu of them kept\n", n_flagged,
               net.n_contacts(), worst_cap, n_cap);
   ASSERT_GT(n_cap, net.n_contacts() / 20);  // measured 23 % (with 100/s or 500 steps, 0 to 25 %: when the
@@ -450,9 +459,16 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
   double worst = 0;
   for (int m = 0; m < 6; ++m) {
     EXPECT_TRUE(rg.consistency[m].converged);
-    worst = std::max(worst, (stress_rate(state, e.law(), rg, net, m, 1e-9, true, mu) - rg.A.col(m)).norm() / rg.A.norm());
+    // The best of three steps: a step too large lets a contact just below the cap (not flagged,
+    // |f_T| / mu f_N - 1 down to -1e-7 here, printed above) reach it within the step, so the
+    // difference mixes two regimes (seen: 1e-4 at 1e-9 and 1e-10, 2e-6 at 1e-11, in two columns);
+    // too small, round-off grows (1e-5 at 1e-11 in another). A wrong tangent fails at every step.
+    double best = 1.0;
+    for (double h : {1e-9, 1e-10, 1e-11})
+      best = std::min(best, (stress_rate(state, e.law(), rg, net, m, h, true, mu) - rg.A.col(m)).norm() / rg.A.norm());
+    worst = std::max(worst, best);
   }
-  std::printf("  geometric on, consistent: max_m |A e_m - one-sided FD of apply_increment| / |A| = %.2e\n", worst);
+  std::printf("  geometric on, consistent: max_m |A e_m - one-sided FD of apply_increment| / |A| = %.2e (best of 3 steps)\n", worst);
   EXPECT_LT(worst, 1e-5);
 
   // The re-solves on the previous factors (GMRES) reach what a factorisation per re-solve gives,
