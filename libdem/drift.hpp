@@ -32,8 +32,14 @@ struct DriftInput {
   double H[9];               // cell after the step, row-major
 };
 
-// Particles [begin, end); returns the largest |H (s - s_build)|^2 among them (0 if none).
-double drift_scalar(const DriftInput&, std::int64_t begin, std::int64_t end);
-double drift_avx512(const DriftInput&, std::int64_t begin, std::int64_t end);
+// The largest |H (s - s_build)|^2 and |v|^2 = (v_0 v_0 + v_1 v_1) + v_2 v_2 (v after the kick,
+// the drift's) among the particles (0 if none).
+struct DriftResult {
+  double moved2 = 0, speed2 = 0;
+};
+
+// Particles [begin, end).
+DriftResult drift_scalar(const DriftInput&, std::int64_t begin, std::int64_t end);
+DriftResult drift_avx512(const DriftInput&, std::int64_t begin, std::int64_t end);
 
 }  // namespace dem::sweep

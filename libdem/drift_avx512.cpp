@@ -8,7 +8,7 @@
 
 namespace dem::sweep {
 
-double drift_avx512(const DriftInput& in, std::int64_t begin, std::int64_t end) {
+DriftResult drift_avx512(const DriftInput& in, std::int64_t begin, std::int64_t end) {
   using P = Avx512Pack;
   using D = P::D;
   D Hi[9], H[9];
@@ -18,7 +18,7 @@ double drift_avx512(const DriftInput& in, std::int64_t begin, std::int64_t end) 
   const __m512i even = _mm512_setr_epi64(0, 2, 4, 6, 8, 10, 12, 14), odd = _mm512_setr_epi64(1, 3, 5, 7, 9, 11, 13, 15);
   const bool spins = in.angular_velocity != nullptr;
   const bool friction = in.grain_stride == 16;
-  D largest = zero;
+  D largest = zero, fastest = zero;
   std::int64_t a = begin;
   for (; a + 8 <= end; a += 8) {
     const D k0 = P::load(in.kick_factor + 2 * a), k1 = P::load(in.kick_factor + 2 * a + 8);
@@ -28,6 +28,9 @@ double drift_avx512(const DriftInput& in, std::int64_t begin, std::int64_t end) 
     P::load3(in.force + 3 * a, f[0], f[1], f[2]);
     for (int c = 0; c < 3; ++c) v[c] = _mm512_add_pd(v[c], _mm512_mul_pd(kv, f[c]));
     P::store3(in.velocity + 3 * a, v[0], v[1], v[2]);
+    const D speed2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(v[0], v[0]), _mm512_mul_pd(v[1], v[1])),
+                                   _mm512_mul_pd(v[2], v[2]));
+    fastest = _mm512_max_pd(speed2, fastest);
     D w[3] = {zero, zero, zero};
     if (spins) {
       const D kw = _mm512_permutex2var_pd(k0, odd, k1);
@@ -68,10 +71,14 @@ double drift_avx512(const DriftInput& in, std::int64_t begin, std::int64_t end) 
       for (int l = 0; l < 8; ++l) _mm256_storeu_pd(g + 4 * l, _mm512_castpd512_pd256(rows[l]));
     }
   }
-  double lanes[8];
-  P::to_array(largest, lanes);
-  double result = drift_scalar(in, a, end);
-  for (double x : lanes) result = result < x ? x : result;
+  double moved[8], speed[8];
+  P::to_array(largest, moved);
+  P::to_array(fastest, speed);
+  DriftResult result = drift_scalar(in, a, end);
+  for (int l = 0; l < 8; ++l) {
+    result.moved2 = result.moved2 < moved[l] ? moved[l] : result.moved2;
+    result.speed2 = result.speed2 < speed[l] ? speed[l] : result.speed2;
+  }
   return result;
 }
 

@@ -4,8 +4,8 @@
 
 namespace dem::sweep {
 
-double drift_scalar(const DriftInput& in, std::int64_t begin, std::int64_t end) {
-  double largest = 0.0;
+DriftResult drift_scalar(const DriftInput& in, std::int64_t begin, std::int64_t end) {
+  double largest = 0.0, fastest = 0.0;
   const double* Hi = in.H_inv;
   const double* H = in.H;
   for (std::int64_t a = begin; a < end; ++a) {
@@ -20,6 +20,8 @@ double drift_scalar(const DriftInput& in, std::int64_t begin, std::int64_t end) 
       const double kw = in.kick_factor[2 * a + 1];
       for (int c = 0; c < 3; ++c) w[c] = w[c] + kw * t[c];
     }
+    const double speed2 = (v[0] * v[0] + v[1] * v[1]) + v[2] * v[2];
+    fastest = fastest < speed2 ? speed2 : fastest;
     double u[3];
     for (int r = 0; r < 3; ++r) u[r] = (Hi[3 * r] * v[0] + Hi[3 * r + 1] * v[1]) + Hi[3 * r + 2] * v[2];
     for (int r = 0; r < 3; ++r) s[r] = s[r] + in.dt * u[r];
@@ -38,7 +40,7 @@ double drift_scalar(const DriftInput& in, std::int64_t begin, std::int64_t end) 
       for (int c = 11; c < 16; ++c) g[c] = 0.0;
     }
   }
-  return largest;
+  return {largest, fastest};
 }
 
 }  // namespace dem::sweep

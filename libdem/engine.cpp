@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "libdem/drift.hpp"
 #include "libdem/forces.hpp"
@@ -70,11 +71,13 @@ const State& Engine::state() const {
 State& Engine::mutable_state() {
   state();
   kick_factors_.clear();  // the caller may change masses
+  workspace_.idle_gap.clear();  // and move particles
   return state_;
 }
 
 void Engine::rebuild_pairs() {
   workspace_.grain_current = false;  // the build wraps positions into the cell
+  workspace_.idle_gap.clear();       // and lists other pairs
   PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
   if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
   state_.pairs = std::move(fresh);
@@ -83,6 +86,7 @@ void Engine::rebuild_pairs() {
 
 void Engine::set_friction(double mu) {
   state();  // deferred pair forces belong to the old law
+  workspace_.idle_gap.clear();
   kick_factors_.clear();  // spins may come or go
   state_.friction = mu;
   law_ = HertzMindlin::of(settings_.material, mu);
@@ -99,6 +103,7 @@ void Engine::set_friction(double mu) {
 
 void Engine::initialise_forces() {
   pair_forces_deferred_ = false;
+  workspace_.idle_gap.clear();
   const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_, workspace_);
   stress_ = s.stress;
   update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
@@ -202,7 +207,7 @@ void Engine::kick(double half_dt) {
 // largest displacement since the pair list was built (the rebuild criterion): one pass over the
 // particle arrays and one parallel region instead of three. Returns the largest squared
 // Cartesian displacement.
-double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
+double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) {
   Particles& p = state_.particles;
   const double alpha = kick_damping();
   const std::int64_t n = static_cast<std::int64_t>(p.size());
@@ -211,6 +216,7 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
   const std::vector<Vec3>& at_build = state_.pairs.position_at_build;
   const bool listed = at_build.size() == p.size();
   double max_disp2 = 0;
+  max_speed2 = std::numeric_limits<double>::infinity();  // unknown (the damped path)
   if (alpha == 0.0 && listed) {
     // The common case (FIRE, or undamped Verlet) on plain arrays (drift.hpp), writing on the way
     // the force routine's per-particle records (what its pair sweep reads): one pass over the
@@ -233,8 +239,14 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) in.H_inv[3 * a + b] = H_inv(a, b), in.H[3 * a + b] = H(a, b);
     const auto drift = force_kernel() == ForceKernel::avx512 ? sweep::drift_avx512 : sweep::drift_scalar;
-#pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
-    for (std::int64_t b = 0; b < n; b += pair_block) max_disp2 = std::max(max_disp2, drift(in, b, std::min(n, b + pair_block)));
+    double fastest = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_disp2, fastest) if (n > parallel_threshold)
+    for (std::int64_t b = 0; b < n; b += pair_block) {
+      const sweep::DriftResult r = drift(in, b, std::min(n, b + pair_block));
+      max_disp2 = std::max(max_disp2, r.moved2);
+      fastest = std::max(fastest, r.speed2);
+    }
+    max_speed2 = fastest;
     workspace_.grain_current = true;
     return max_disp2;
   }
@@ -288,6 +300,21 @@ void Engine::fire_mix() {
   }
 }
 
+// What lets the force routine skip idle packs (ForceWorkspace::skip_idle): a bound on how much
+// any listed pair's surface gap changed in this step. The branch l = H (s_j + shift - s_i)
+// changes by dt (v_j - v_i) + dt D l_old (H_new = (I + dt D) H_old, and the drift moves H s by
+// dt v), so |delta |l|| <= dt (2 v_max + |D|_F |l_old|), with |l_old| below the list's cut-off
+// plus twice the skin (a listed pair drifts apart by less than that before a rebuild). Doubled,
+// plus a little, for the rounding of the distances compared. Unknown speeds (the damped drift):
+// no skipping.
+void Engine::update_gap_budget(double dt, const Mat3& D, double max_speed2) {
+  workspace_.skip_idle = settings_.skip_idle_packs && law_.friction > 0.0 && std::isfinite(max_speed2);
+  if (!workspace_.skip_idle) return;
+  const double reach = 2.0 * state_.pairs.max_radius + 2.0 * state_.pairs.skin;
+  const double bound = dt * (2.0 * std::sqrt(max_speed2) + D.norm() * reach);
+  workspace_.gap_budget += 2.0 * bound + 1e-12 * reach;
+}
+
 void Engine::step(const ServoTargets& servo) { advance(servo_strain_rate(servo, stress_)); }
 
 void Engine::step(const Mat3& velocity_gradient) { advance(velocity_gradient); }
@@ -306,15 +333,18 @@ void Engine::advance(const Mat3& D) {
   const Mat3 H_old = state_.cell.H;
   state_.cell.H = (Mat3::Identity() + dt * D) * H_old;
   state_.strain += dt * 0.5 * (D + D.transpose());
-  const double max_disp2 = kick_and_drift(dt, state_.cell.H.inverse());
+  double max_speed2 = 0;
+  const double max_disp2 = kick_and_drift(dt, state_.cell.H.inverse(), max_speed2);
   const bool listed = state_.pairs.position_at_build.size() == state_.particles.size();
   if (!listed || needs_rebuild(state_.pairs, max_disp2, state_.cell)) rebuild_pairs();
+  update_gap_budget(dt, D, max_speed2);
   // The second half-kick undamped: in the force routine's gather (bitwise Engine::kick's).
   const bool kick_in_gather = kick_damping() == 0.0 && (law_.friction > 0.0) == state_.particles.rotates();
   const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_, PairForceOutput::deferred,
                                          kick_in_gather ? kick_factors(0.5 * dt) : nullptr);
   pair_forces_deferred_ = law_.friction > 0.0;
   stress_ = s.stress;
+  skipped_packs_ += s.skipped_packs;
   if (!kick_in_gather) kick(0.5 * dt);
   if (settings_.relaxation == Relaxation::fire) fire_mix();
 

@@ -30,6 +30,9 @@ struct EngineSettings {
   FireParameters fire;
   double fixed_time_step = 0;     // > 0: use this dt instead (benchmarks against other codes)
   double floor_overlap = 1e-4;    // k_max is at least K_N at this overlap / (2 R_min): the gas's dt
+  // Skip the pair sweep's idle packs while the motion cannot have closed their gaps
+  // (ForceWorkspace::skip_idle): the same results, less work. False for a test's reference.
+  bool skip_idle_packs = true;
 };
 
 class Engine {
@@ -63,12 +66,15 @@ class Engine {
   // Love–Weber contact stress of the last force evaluation (what the servo sees).
   const Mat3& stress() const { return stress_; }
   std::int64_t rebuilds() const { return rebuilds_; }
+  // Idle packs of pairs the force routine did not evaluate, over this engine's steps.
+  std::int64_t skipped_packs() const { return skipped_packs_; }
 
  private:
   void rebuild_pairs();
   void advance(const Mat3& velocity_gradient);
   void kick(double half_dt);
-  double kick_and_drift(double dt, const Mat3& H_inv);
+  double kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2);
+  void update_gap_budget(double dt, const Mat3& velocity_gradient, double max_speed2);
   double kick_damping() const;
   const double* kick_factors(double half_dt);
   void fire_mix();
@@ -79,7 +85,7 @@ class Engine {
   HertzMindlin law_;
   double min_mass_ = 0, min_radius_ = 0;
   Mat3 stress_ = Mat3::Zero();
-  std::int64_t rebuilds_ = 0;
+  std::int64_t rebuilds_ = 0, skipped_packs_ = 0;
   // Scratch of the force routine, reused across steps (no state); mutable with the flag below:
   // state() const fills the deferred pair forces.
   mutable ForceWorkspace workspace_;

@@ -199,6 +199,17 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
                        State& state, ForceWorkspace& workspace, bool friction, bool defer_pair_forces) {
   sweep::Input in = sweep_input(law, cell_increment, dt, state, workspace, friction);
   if (defer_pair_forces) in.force = in.normal = in.normal_force = in.overlap = in.distance = nullptr;
+  // Idle packs may be skipped only when their pair forces are not written (deferred) and their
+  // records stay as the last evaluation stored them (the same list, the same record array).
+  if (friction && defer_pair_forces && workspace.skip_idle) {
+    if (workspace.idle_gap.size() != state.pairs.size()) {
+      workspace.idle_gap.assign(state.pairs.size(), -1.0);
+      workspace.idle_stamp.assign(state.pairs.size(), 0.0);
+    }
+    in.idle_gap = workspace.idle_gap.data();
+    in.idle_stamp = workspace.idle_stamp.data();
+    in.gap_budget = workspace.gap_budget;
+  }
   const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
   // Without friction the cell's motion does not enter (no tangential slip).
   const bool cell_moves = friction && cell_increment != Mat3::Zero();
@@ -207,12 +218,13 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
   double kn_max = 0, kt_max = 0;
+  std::int64_t skipped = 0;
   // Contiguous chunks per thread, as the particle loops share out the particles (each thread's
   // pairs are then mostly of its own particles), with about equal numbers of pairs: the half list
   // gives the early blocks more pairs than the late ones (their particles' neighbours have the
   // higher indices more often, the periodic images among them). Which thread sweeps a chunk
   // changes no result: each chunk's sums are its own.
-#pragma omp parallel reduction(max : kn_max, kt_max) if (n > parallel_threshold)
+#pragma omp parallel reduction(max : kn_max, kt_max) reduction(+ : skipped) if (n > parallel_threshold)
   {
     const std::int64_t threads = omp_get_num_threads(), t = omp_get_thread_num();
     const std::int64_t pairs = bounds.back();
@@ -226,11 +238,12 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
       for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
       kn_max = std::max(kn_max, r.max_normal_stiffness);
       kt_max = std::max(kt_max, r.max_tangential_stiffness);
+      skipped += r.skipped_packs;
     }
   }
   Mat3 virial = Mat3::Zero();
   for (const Mat3& v : partial) virial += v;
-  return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume()};
+  return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume(), skipped};
 }
 
 // Pass 2, fixed-order gather: each particle sums its own pairs in adjacency order, so bitwise

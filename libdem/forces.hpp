@@ -15,6 +15,7 @@ struct ForceSummary {
   double max_normal_stiffness = 0;      // largest K_N, N/m (sets the time step)
   double max_tangential_stiffness = 0;  // largest K_T, N/m
   Mat3 stress = Mat3::Zero();           // Love–Weber contact stress, Pa, tension positive
+  std::int64_t skipped_packs = 0;       // idle packs of the sweep not evaluated (skip_idle)
 };
 
 // Scratch memory of the force routine, kept between calls so that a step allocates nothing. It
@@ -36,6 +37,14 @@ struct ForceWorkspace {
   // True when `grain` already holds the particles as they are (the engine's drift writes it as it
   // moves them, grain_records below): the next evaluation uses it as it is, once.
   bool grain_current = false;
+  // Idle packs skipped (sweep::Input::idle_gap), for a caller that bounds the motion between
+  // evaluations: gap_budget grows by at least the largest change of any listed pair's surface
+  // gap since the last evaluation; clearing idle_gap forgets every pack (after a list build, or
+  // when the state was changed from outside). skip_idle false: every pack evaluated. Skipping
+  // changes no result, only the work.
+  bool skip_idle = false;
+  double gap_budget = 0;
+  std::vector<double> idle_gap, idle_stamp;
 };
 
 // The sweep's per-particle records, sized for n particles (grain_stride(friction) doubles each:

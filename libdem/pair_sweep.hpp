@@ -43,6 +43,14 @@ struct Input {
   double* history_normal;
   std::uint8_t* sliding;
   double* gather_record;
+  // With friction and the pair forces deferred, idle packs that cannot touch yet are skipped
+  // (pair_kernel.hpp): per pack, at its first pair k, the smallest surface gap r - (R_i + R_j)
+  // among its pairs when it was last found idle (else -1), and the gap budget then; gap_budget
+  // bounds how much any listed pair's gap can have changed since the arrays were cleared (the
+  // engine adds each step's bound). Null: every pack evaluated.
+  double* idle_gap;
+  double* idle_stamp;
+  double gap_budget;
   // The increment; matrices row-major.
   double H[9];                // cell at the end of the increment
   double cell_increment[9];   // dH = H_end - H_start
@@ -64,6 +72,7 @@ struct ChunkResult {
   double virial[9];
   double max_normal_stiffness;
   double max_tangential_stiffness;
+  std::int64_t skipped_packs;  // idle packs not evaluated (Input::idle_gap)
 };
 
 // Sweeps pairs [begin, end). Friction: the tangential law and

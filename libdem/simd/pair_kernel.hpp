@@ -79,6 +79,7 @@ struct Constants {
 template <class P>
 struct Maxima {
   typename P::D kn_max, kt_max;
+  std::int64_t skipped = 0;  // idle packs skipped (not a maximum: a count)
 };
 
 // carry_tangential() (contact_law.hpp) in every lane, including the exact zero twist test.
@@ -209,6 +210,15 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
                      int slot) {
   using D = typename P::D;
   using M = typename P::M;
+  if constexpr (Friction && !Tail) {
+    // An idle pack whose smallest gap the motion since its last evaluation cannot have closed
+    // (in.idle_gap: the engine's bound on any gap's change): still idle, its record still the
+    // zeros it stored, its virial terms zeros (adding +0 leaves a sum that is never -0 as it is).
+    if (in.idle_gap && in.gap_budget - in.idle_stamp[k] < in.idle_gap[k]) {
+      ++sums.skipped;
+      return;
+    }
+  }
   Geometry<P> g;
   separation(in, c, k, g);
   const M touching = g.touching;
@@ -223,6 +233,14 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     // only, so any finite value gives its sums bitwise.
     if (!P::any(touching) && !P::any_set(in.history_normal + 3 * k)) {
       P::store_zero_records(in.gather_record + 8 * k);
+      if (in.idle_gap) {
+        double gap[P::W];
+        P::to_array(c.zero - g.overlap, gap);
+        double smallest = gap[0];
+        for (int l = 1; l < P::W; ++l) smallest = gap[l] < smallest ? gap[l] : smallest;
+        in.idle_gap[k] = smallest;
+        in.idle_stamp[k] = in.gap_budget;
+      }
       if (in.force) {
         g.n = none;
         g.f_N = c.zero;
@@ -235,6 +253,9 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   contact(c, g);
   const V3<P>& n = g.n;
   V3<P> F = scaled(g.f_N, n);
+  if constexpr (Friction && !Tail) {
+    if (in.idle_gap) in.idle_gap[k] = -1.0;  // not idle: evaluated next time
+  }
   if constexpr (Friction) {
     const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
     const M has_history = P::gt(dot(n_old, n_old), c.zero);
@@ -340,6 +361,7 @@ void sweep_range(const Input& input, std::int64_t begin, std::int64_t end, Chunk
   virial.total(out.virial);
   out.max_normal_stiffness = tail.kn_max;
   out.max_tangential_stiffness = tail.kt_max;
+  out.skipped_packs = maxima.skipped;
 }
 
 // The four specialisations (a frictionless scene never touches history or spins; a cell held

@@ -234,6 +234,41 @@ TEST(Engine, HalfKickInTheGatherIsTheKickAfterIt) {
   select_force_kernel(before);
 }
 
+// Skipping the pair sweep's idle packs (EngineSettings::skip_idle_packs) changes no bit of the
+// run: a compressing, frictional packing with a servoed cell, and then the same packing at rest,
+// each run with and without skipping, for every kernel; and the skipping runs did skip.
+TEST(Engine, SkippingIdlePacksChangesNoResult) {
+  const Scene scene = small_scene(401, 1e6, 0.4);
+  const ForceKernel before = force_kernel();
+  for (ForceKernel kernel : {ForceKernel::scalar, ForceKernel::avx2, ForceKernel::avx512}) {
+    if (!force_kernel_supported(kernel)) continue;
+    select_force_kernel(kernel);
+    std::vector<State> runs;
+    std::int64_t skipped = 0;
+    for (bool skip : {true, false}) {
+      Engine made = make_engine(scene, generate_gas(scene));
+      EngineSettings settings = made.settings();
+      settings.skip_idle_packs = skip;
+      Engine e(settings, made.state());
+      advance(e, scene, 2500);  // compressing, the cell servoed
+      State& s = e.mutable_state();  // then at rest, the cell held still
+      for (auto& v : s.particles.velocity) v.setZero();
+      for (auto& w : s.particles.angular_velocity) w.setZero();
+      for (int k = 0; k < 500; ++k) e.step(Mat3::Zero());
+      runs.push_back(e.state());
+      if (skip) skipped = e.skipped_packs();
+      else EXPECT_EQ(e.skipped_packs(), 0);
+    }
+    std::printf("  %s: %lld packs skipped\n", force_kernel_name(kernel), static_cast<long long>(skipped));
+    EXPECT_GT(skipped, 1000) << force_kernel_name(kernel);
+    expect_bitwise_equal(runs[0], runs[1]);
+    EXPECT_TRUE(same_bits(runs[0].history.normal, runs[1].history.normal));
+    EXPECT_TRUE(same_bits(runs[0].history.sliding, runs[1].history.sliding));
+    EXPECT_TRUE(same_bits(runs[0].particles.torque, runs[1].particles.torque));
+  }
+  select_force_kernel(before);
+}
+
 TEST(Engine, StepsThenRestartThenStepsEqualsStraightRun) {
   const Scene scene = small_scene(400, 1e6, 0.4);
   Engine straight = make_engine(scene, generate_gas(scene));
