@@ -71,6 +71,8 @@ struct Row {
   std::int64_t rebuilds = -1;   // neighbour-list builds during the timed steps (last repeat)
   double p_start = NAN, p_end = NAN;  // contact-virial pressure, Pa
   double z_start = NAN;               // contacts per particle (2 Nc / N)
+  dem::StepPhases phases;             // ours: where the step's time went, summed over repeats
+  double skipped_packs_per_step = NAN, packs = NAN;  // ours: idle packs skipped (last repeat), packs of 8 pairs
   double median() const {
     std::vector<double> v = us_per_particle_step;
     std::sort(v.begin(), v.end());
@@ -149,6 +151,7 @@ dem::EngineSettings bench_settings(const Packing& packing) {
   settings.relaxation = dem::Relaxation::local_damping;
   settings.damping = 0.0;  // plain velocity Verlet, as LAMMPS fix nve/sphere
   settings.fixed_time_step = 2e-8;
+  settings.time_phases = true;  // six clock reads a step: the breakdown printed below the table
   return settings;
 }
 
@@ -195,6 +198,15 @@ void time_ours_once(const Packing& packing, double mu, int threads, const Option
   row.us_per_particle_step.push_back(
       1e6 * s / (static_cast<double>(opt.steps) * static_cast<double>(engine.state().particles.size())));
   row.rebuilds = engine.rebuilds() - rebuilds0;
+  const dem::StepPhases ph = engine.phases();
+  row.phases.drift += ph.drift;
+  row.phases.rebuild += ph.rebuild;
+  row.phases.sweep += ph.sweep;
+  row.phases.gather += ph.gather;
+  row.phases.rest += ph.rest;
+  row.phases.steps += ph.steps;
+  row.skipped_packs_per_step = static_cast<double>(engine.skipped_packs()) / static_cast<double>(opt.steps);
+  row.packs = static_cast<double>(engine.state_without_pair_forces().pairs.size()) / 8.0;
   if (first) row.p_end = dem::measure(engine.state()).pressure;
 }
 
@@ -584,6 +596,22 @@ int main(int argc, char** argv) {
           << std::setprecision(3) << r.z_start << " vs " << ours->z_start;
         rep.ratio_lines.push_back(l.str());
       }
+    }
+    for (const Row& r : rep.rows) {
+      const dem::StepPhases& ph = r.phases;
+      if (r.code != "granstiff" || ph.steps == 0) continue;
+      const double total = ph.drift + ph.rebuild + ph.sweep + ph.gather + ph.rest;
+      auto part = [&](const char* name, double seconds) {
+        return std::string(name) + " " + fmt(100.0 * seconds / total, 0) + " % (" +
+               fmt(1e6 * seconds / static_cast<double>(ph.steps), 0) + " us)";
+      };
+      std::ostringstream l;
+      l << "where our step goes, " << r.model << ", " << r.parallel << " thread(s), per step: "
+        << part("drift", ph.drift) << ", " << part("rebuilds", ph.rebuild) << ", " << part("pair sweep", ph.sweep)
+        << ", " << part("gather + half-kick", ph.gather) << ", " << part("rest", ph.rest);
+      if (std::isfinite(r.skipped_packs_per_step) && r.skipped_packs_per_step > 0)
+        l << "; idle packs skipped: " << fmt(r.skipped_packs_per_step, 0) << " of " << fmt(r.packs, 0) << " a step";
+      rep.ratio_lines.push_back(l.str());
     }
     for (int t : opt.threads) {
       const Row* fric = find(rep.rows, "granstiff", "Hertz-Mindlin", t);

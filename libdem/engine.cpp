@@ -1,6 +1,7 @@
 #include "libdem/engine.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 
@@ -319,7 +320,23 @@ void Engine::step(const ServoTargets& servo) { advance(servo_strain_rate(servo, 
 
 void Engine::step(const Mat3& velocity_gradient) { advance(velocity_gradient); }
 
+StepPhases Engine::phases() const {
+  StepPhases p = phases_;
+  p.sweep = workspace_.sweep_seconds;
+  p.gather = workspace_.gather_seconds;
+  return p;
+}
+
 void Engine::advance(const Mat3& D) {
+  using Clock = std::chrono::steady_clock;
+  const bool timed = settings_.time_phases;
+  workspace_.time_phases = timed;
+  auto lap = [timed, last = timed ? Clock::now() : Clock::time_point{}](double& into) mutable {
+    if (!timed) return;
+    const auto now = Clock::now();
+    into += std::chrono::duration<double>(now - last).count();
+    last = now;
+  };
   // A frictional state without spins yet (the first evaluation would add them): added now, so
   // the drift can write the sweep's records of v and w (zero spins, as that evaluation gives).
   if (law_.friction > 0.0 && !state_.particles.rotates()) {
@@ -335,9 +352,11 @@ void Engine::advance(const Mat3& D) {
   state_.strain += dt * 0.5 * (D + D.transpose());
   double max_speed2 = 0;
   const double max_disp2 = kick_and_drift(dt, state_.cell.H.inverse(), max_speed2);
+  lap(phases_.drift);
   const bool listed = state_.pairs.position_at_build.size() == state_.particles.size();
   if (!listed || needs_rebuild(state_.pairs, max_disp2, state_.cell)) rebuild_pairs();
   update_gap_budget(dt, D, max_speed2);
+  lap(phases_.rebuild);
   // The second half-kick undamped: in the force routine's gather (bitwise Engine::kick's).
   const bool kick_in_gather = kick_damping() == 0.0 && (law_.friction > 0.0) == state_.particles.rotates();
   const ForceSummary s = evaluate_forces(law_, state_.cell.H - H_old, dt, state_, workspace_, PairForceOutput::deferred,
@@ -345,6 +364,8 @@ void Engine::advance(const Mat3& D) {
   pair_forces_deferred_ = law_.friction > 0.0;
   stress_ = s.stress;
   skipped_packs_ += s.skipped_packs;
+  double forces = 0;  // the workspace has the sweep's and the gather's share
+  lap(forces);
   if (!kick_in_gather) kick(0.5 * dt);
   if (settings_.relaxation == Relaxation::fire) fire_mix();
 
@@ -352,6 +373,8 @@ void Engine::advance(const Mat3& D) {
   ++state_.step;
   ++state_.stage_step;
   update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);
+  lap(phases_.rest);
+  ++phases_.steps;
 }
 
 }  // namespace dem

@@ -33,6 +33,17 @@ struct EngineSettings {
   // Skip the pair sweep's idle packs while the motion cannot have closed their gaps
   // (ForceWorkspace::skip_idle): the same results, less work. False for a test's reference.
   bool skip_idle_packs = true;
+  bool time_phases = false;       // accumulate StepPhases (a benchmark's breakdown)
+};
+
+// Wall time of the DEM step's phases, summed over steps (EngineSettings::time_phases).
+struct StepPhases {
+  double drift = 0;    // first half-kick, drift, the sweep's particle records
+  double rebuild = 0;  // neighbour-list builds
+  double sweep = 0;    // the pair sweep (contact law, history, virial)
+  double gather = 0;   // per-particle sums, and the second half-kick when it is done there
+  double rest = 0;     // a second half-kick done apart (damping), FIRE, the time step
+  std::int64_t steps = 0;
 };
 
 class Engine {
@@ -68,6 +79,7 @@ class Engine {
   std::int64_t rebuilds() const { return rebuilds_; }
   // Idle packs of pairs the force routine did not evaluate, over this engine's steps.
   std::int64_t skipped_packs() const { return skipped_packs_; }
+  StepPhases phases() const;
 
  private:
   void rebuild_pairs();
@@ -86,6 +98,7 @@ class Engine {
   double min_mass_ = 0, min_radius_ = 0;
   Mat3 stress_ = Mat3::Zero();
   std::int64_t rebuilds_ = 0, skipped_packs_ = 0;
+  StepPhases phases_;  // drift, rebuild, rest and steps (sweep and gather: the workspace's)
   // Scratch of the force routine, reused across steps (no state); mutable with the flag below:
   // state() const fills the deferred pair forces.
   mutable ForceWorkspace workspace_;

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -304,8 +305,15 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
                       State& state, ForceWorkspace& workspace, bool defer_pair_forces, const double* kick_factor) {
   // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
   if constexpr (Friction) workspace.record.resize(state.pairs.size());
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = workspace.time_phases ? Clock::now() : Clock::time_point{};
   const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace, Friction, Friction && defer_pair_forces);
+  const auto t1 = workspace.time_phases ? Clock::now() : Clock::time_point{};
   gather<Friction>(state, workspace.record, kick_factor);
+  if (workspace.time_phases) {
+    workspace.sweep_seconds += std::chrono::duration<double>(t1 - t0).count();
+    workspace.gather_seconds += std::chrono::duration<double>(Clock::now() - t1).count();
+  }
   return s;
 }
 

@@ -45,6 +45,10 @@ struct ForceWorkspace {
   bool skip_idle = false;
   double gap_budget = 0;
   std::vector<double> idle_gap, idle_stamp;
+  // With time_phases, the wall time of the pair sweep and of the gather (with any half-kick in
+  // it) is added here at each evaluation (a benchmark's breakdown; two clock reads each).
+  bool time_phases = false;
+  double sweep_seconds = 0, gather_seconds = 0;
 };
 
 // The sweep's per-particle records, sized for n particles (grain_stride(friction) doubles each:
