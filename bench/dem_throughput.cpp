@@ -575,8 +575,13 @@ int main(int argc, char** argv) {
       if (!ours || !theirs) return;
       std::ostringstream l;
       const double x = theirs->median() / ours->median();
+      // The best repeats too: other work on a shared machine only ever slows a run down, so the
+      // fastest of several is the least disturbed figure of each code.
+      const double best = *std::min_element(theirs->us_per_particle_step.begin(), theirs->us_per_particle_step.end()) /
+                          *std::min_element(ours->us_per_particle_step.begin(), ours->us_per_particle_step.end());
       l << what << ": LAMMPS / ours = " << fmt(x, 2) << (x >= 1 ? " (ours faster)" : " (LAMMPS faster)")
-        << "; in CPU time " << fmt(theirs->median_cpu_us() / ours->median_cpu_us(), 2);
+        << "; in CPU time " << fmt(theirs->median_cpu_us() / ours->median_cpu_us(), 2) << "; best repeat of each "
+        << fmt(best, 2);
       rep.ratio_lines.push_back(l.str());
     };
     for (int t : opt.threads) {
