@@ -73,12 +73,14 @@ State& Engine::mutable_state() {
   state();
   kick_factors_.clear();  // the caller may change masses
   workspace_.idle_gap.clear();  // and move particles
+  workspace_.schedule_offset.clear();  // or change the pair list
   return state_;
 }
 
 void Engine::rebuild_pairs() {
   workspace_.grain_current = false;  // the build wraps positions into the cell
   workspace_.idle_gap.clear();       // and lists other pairs
+  workspace_.schedule_offset.clear();
   PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
   if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
   state_.pairs = std::move(fresh);

@@ -250,8 +250,33 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
 // Pass 2, fixed-order gather: each particle sums its own pairs in adjacency order, so bitwise
 // the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
 // zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
+// The gather's schedule (sweep::GatherInput::schedule) for the list in `state`, if not made yet.
+void ensure_schedule(const State& state, ForceWorkspace& w) {
+  const PairList& list = state.pairs;
+  const std::size_t n = state.particles.size();
+  const ForceWorkspace::ListKey key{list.adjacency.data(), list.size(), list.adjacency.size(), n};
+  if (w.schedule_of == key && !w.schedule_offset.empty()) return;
+  const std::int32_t padding = static_cast<std::int32_t>(2 * list.size());  // the zero record, `first` side
+  const std::size_t groups = n / 4;
+  w.schedule_offset.assign(groups + 1, 0);
+  w.schedule.clear();
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::int32_t longest = 0;
+    for (std::size_t q = 0; q < 4; ++q)
+      longest = std::max(longest, list.adjacency_offset[4 * g + q + 1] - list.adjacency_offset[4 * g + q]);
+    for (std::int32_t e = 0; e < longest; ++e)
+      for (std::size_t q = 0; q < 4; ++q) {
+        const std::int32_t at = list.adjacency_offset[4 * g + q] + e;
+        w.schedule.push_back(at < list.adjacency_offset[4 * g + q + 1] ? list.adjacency[static_cast<std::size_t>(at)] : padding);
+      }
+    w.schedule_offset[g + 1] = static_cast<std::int32_t>(w.schedule.size());
+  }
+  w.schedule_of = key;
+}
+
 template <bool Friction>
-void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records, const double* kick_factor) {
+void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records, const double* kick_factor,
+            const ForceWorkspace& workspace) {
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
   const Vec3* pair_force = state.pair_forces.force.data();
@@ -266,7 +291,9 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
     const sweep::GatherInput g{adjacency_offset, adjacency,           raw(pair_force), record,
                                radius,           raw(particle_force), raw(particle_torque),
                                kick_factor,      raw(state.particles.velocity.data()),
-                               raw(state.particles.angular_velocity.data())};
+                               raw(state.particles.angular_velocity.data()),
+                               Friction ? workspace.schedule_offset.data() : nullptr,
+                               Friction ? workspace.schedule.data() : nullptr};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)
     for (std::int64_t b = 0; b < n; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
@@ -303,13 +330,18 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
 template <bool Friction>
 ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                       State& state, ForceWorkspace& workspace, bool defer_pair_forces, const double* kick_factor) {
-  // Every slot is written by pass 1 before pass 2 reads it: no need to clear.
-  if constexpr (Friction) workspace.record.resize(state.pairs.size());
+  // Every slot is written by pass 1 before pass 2 reads it, but the last: a zero record, which
+  // the gather's schedule pads with.
+  if constexpr (Friction) {
+    workspace.record.resize(state.pairs.size() + 1);
+    workspace.record.back() = ForceWorkspace::PairRecord{};
+    if (current_kernel().load(std::memory_order_relaxed) != ForceKernel::scalar) ensure_schedule(state, workspace);
+  }
   using Clock = std::chrono::steady_clock;
   const auto t0 = workspace.time_phases ? Clock::now() : Clock::time_point{};
   const ForceSummary s = pair_pass(law, cell_increment, dt, state, workspace, Friction, Friction && defer_pair_forces);
   const auto t1 = workspace.time_phases ? Clock::now() : Clock::time_point{};
-  gather<Friction>(state, workspace.record, kick_factor);
+  gather<Friction>(state, workspace.record, kick_factor, workspace);
   if (workspace.time_phases) {
     workspace.sweep_seconds += std::chrono::duration<double>(t1 - t0).count();
     workspace.gather_seconds += std::chrono::duration<double>(Clock::now() - t1).count();

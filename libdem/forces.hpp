@@ -49,6 +49,15 @@ struct ForceWorkspace {
   // it) is added here at each evaluation (a benchmark's breakdown; two clock reads each).
   bool time_phases = false;
   double sweep_seconds = 0, gather_seconds = 0;
+  // The gather's schedule (sweep::GatherInput::schedule), derived from the pair list's adjacency
+  // and kept while it stands: made again when the list's size, the adjacency's size or its data
+  // address differ from schedule_of (a rebuilt or copied list), or when cleared.
+  std::vector<std::int32_t> schedule_offset, schedule;
+  struct ListKey {
+    const void* adjacency = nullptr;
+    std::size_t pairs = 0, entries = 0, particles = 0;
+    bool operator==(const ListKey&) const = default;
+  } schedule_of;
 };
 
 // The sweep's per-particle records, sized for n particles (grain_stride(friction) doubles each:

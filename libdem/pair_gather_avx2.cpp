@@ -131,10 +131,53 @@ void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
   gather_range<Friction>(g, i, end);
 }
 
+// gather_range4 with friction on the schedule (GatherInput::schedule): the same entries in the
+// same order, each group's in a row, a particle's missing ones pointing at the zero record (which
+// adds -0 to F, flipped as a `first` side, and -(R - 0) * 0 to the torque: the sums unchanged),
+// so no test, no branch and no second index per entry. Particles [begin, end), begin a multiple
+// of 4.
+void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end) {
+  const __m256d half = _mm256_set1_pd(0.5);
+  const double* const record = g.record;
+  std::int64_t i = begin;
+  for (; i + 4 <= end; i += 4) {
+    __m256d f[4], t[4], R[4];
+    for (int q = 0; q < 4; ++q) {
+      f[q] = t[q] = _mm256_setzero_pd();
+      R[q] = _mm256_set1_pd(g.radius[i + q]);
+    }
+    const std::int32_t* entry = g.schedule + g.schedule_offset[i / 4];
+    const std::int32_t* const stop = g.schedule + g.schedule_offset[i / 4 + 1];
+    for (; entry < stop; entry += 4)
+      for (int q = 0; q < 4; ++q) {
+        // F acts on `second`, -F on `first`: the sign bits flipped by the entry's low bit.
+        const long long first_side = static_cast<long long>(~entry[q] & 1) << 63;
+        const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
+        const double* r = record + 8 * static_cast<std::int64_t>(entry[q] >> 1);
+        f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_loadu_pd(r), flip));
+        const __m256d arm = _mm256_sub_pd(R[q], _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
+        t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
+      }
+    store_packed(g.particle_force + 3 * i, f);
+    store_packed(g.particle_torque + 3 * i, t);
+    if (g.kick_factor) {
+      __m256d dv[4], dw[4];
+      for (int q = 0; q < 4; ++q) {
+        dv[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q)]), f[q]);
+        dw[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q) + 1]), t[q]);
+      }
+      add_packed(g.velocity + 3 * i, dv);
+      add_packed(g.angular_velocity + 3 * i, dw);
+    }
+  }
+  gather_range<true>(g, i, end);
+}
+
 }  // namespace
 
 void gather_avx2(const GatherInput& g, std::int64_t begin, std::int64_t end, bool friction) {
-  if (friction) gather_range4<true>(g, begin, end);
+  if (friction && g.schedule && begin % 4 == 0) gather_scheduled(g, begin, end);
+  else if (friction) gather_range4<true>(g, begin, end);
   else gather_range4<false>(g, begin, end);
 }
 

@@ -114,6 +114,13 @@ struct GatherInput {
   const double* kick_factor;
   double* velocity;               // 3 per particle
   double* angular_velocity;       // 3 per particle (friction only)
+  // With friction, the entries of each group of four particles (0-3, 4-7, ...) laid out in the
+  // lockstep's order, entry s of particle q at schedule[schedule_offset[i / 4] + 4 s + q], a
+  // particle's missing entries padded with pair index `record`'s last (a zero record): the
+  // gather then reads its entries in a row with no test per entry (ForceWorkspace::schedule).
+  // Null: the adjacency read directly.
+  const std::int32_t* schedule_offset;
+  const std::int32_t* schedule;
 };
 
 // Particles [begin, end).
