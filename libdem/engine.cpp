@@ -209,7 +209,8 @@ void Engine::kick(double half_dt) {
 // The first half-kick and the drift in one sweep over the particles, measuring on the way the
 // largest displacement since the pair list was built (the rebuild criterion): one pass over the
 // particle arrays and one parallel region instead of three. Returns the largest squared
-// Cartesian displacement.
+// Cartesian displacement, and in max_speed2 the largest |v|^2 of the drift (infinity when the
+// damped path does not measure it).
 double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) {
   Particles& p = state_.particles;
   const double alpha = kick_damping();
@@ -312,7 +313,10 @@ void Engine::fire_mix() {
 // no skipping.
 void Engine::update_gap_budget(double dt, const Mat3& D, double max_speed2) {
   workspace_.skip_idle = settings_.skip_idle_packs && law_.friction > 0.0 && std::isfinite(max_speed2);
-  if (!workspace_.skip_idle) return;
+  if (!workspace_.skip_idle) {
+    workspace_.idle_gap.clear();  // this step's motion is not in the budget
+    return;
+  }
   const double reach = 2.0 * state_.pairs.max_radius + 2.0 * state_.pairs.skin;
   const double bound = dt * (2.0 * std::sqrt(max_speed2) + D.norm() * reach);
   workspace_.gap_budget += 2.0 * bound + 1e-12 * reach;
