@@ -198,13 +198,7 @@ void time_ours_once(const Packing& packing, double mu, int threads, const Option
   row.us_per_particle_step.push_back(
       1e6 * s / (static_cast<double>(opt.steps) * static_cast<double>(engine.state().particles.size())));
   row.rebuilds = engine.rebuilds() - rebuilds0;
-  const dem::StepPhases ph = engine.phases();
-  row.phases.drift += ph.drift;
-  row.phases.rebuild += ph.rebuild;
-  row.phases.sweep += ph.sweep;
-  row.phases.gather += ph.gather;
-  row.phases.rest += ph.rest;
-  row.phases.steps += ph.steps;
+  row.phases += engine.phases();
   row.skipped_packs_per_step = static_cast<double>(engine.skipped_packs()) / static_cast<double>(opt.steps);
   row.packs = static_cast<double>(engine.state_without_pair_forces().pairs.size()) / 8.0;
   if (first) row.p_end = dem::measure(engine.state()).pressure;

@@ -72,15 +72,13 @@ const State& Engine::state() const {
 State& Engine::mutable_state() {
   state();
   kick_factors_.clear();  // the caller may change masses
-  workspace_.idle_gap.clear();  // and move particles
-  workspace_.schedule_offset.clear();  // or change the pair list
+  workspace_.forget_pairs();  // and move particles or change the pair list
   return state_;
 }
 
 void Engine::rebuild_pairs() {
   workspace_.grain_current = false;  // the build wraps positions into the cell
-  workspace_.idle_gap.clear();       // and lists other pairs
-  workspace_.schedule_offset.clear();
+  workspace_.forget_pairs();         // and lists other pairs
   PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
   if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
   state_.pairs = std::move(fresh);
@@ -89,7 +87,7 @@ void Engine::rebuild_pairs() {
 
 void Engine::set_friction(double mu) {
   state();  // deferred pair forces belong to the old law
-  workspace_.idle_gap.clear();
+  workspace_.forget_pairs();
   kick_factors_.clear();  // spins may come or go
   state_.friction = mu;
   law_ = HertzMindlin::of(settings_.material, mu);
@@ -106,7 +104,7 @@ void Engine::set_friction(double mu) {
 
 void Engine::initialise_forces() {
   pair_forces_deferred_ = false;
-  workspace_.idle_gap.clear();
+  workspace_.forget_pairs();
   const ForceSummary s = evaluate_forces(law_, Mat3::Zero(), 0.0, state_, workspace_);
   stress_ = s.stress;
   update_time_step(s.max_normal_stiffness, s.max_tangential_stiffness);

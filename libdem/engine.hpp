@@ -44,6 +44,11 @@ struct StepPhases {
   double gather = 0;   // per-particle sums, and the second half-kick when it is done there
   double rest = 0;     // a second half-kick done apart (damping), FIRE, the time step
   std::int64_t steps = 0;
+  StepPhases& operator+=(const StepPhases& o) {
+    drift += o.drift, rebuild += o.rebuild, sweep += o.sweep, gather += o.gather, rest += o.rest;
+    steps += o.steps;
+    return *this;
+  }
 };
 
 class Engine {

@@ -276,7 +276,7 @@ void ensure_schedule(const State& state, ForceWorkspace& w) {
 
 template <bool Friction>
 void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records, const double* kick_factor,
-            const ForceWorkspace& workspace) {
+            ForceWorkspace& workspace) {
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
   const Vec3* pair_force = state.pair_forces.force.data();
@@ -287,6 +287,7 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
   if (current_kernel().load(std::memory_order_relaxed) != ForceKernel::scalar) {
     // The same sums on AVX registers (pair_gather_avx2.cpp), in blocks of particles.
+    if constexpr (Friction) ensure_schedule(state, workspace);
     auto raw = [](auto* v) { return reinterpret_cast<double*>(const_cast<Vec3*>(v)); };  // Vec3: 3 doubles
     const sweep::GatherInput g{adjacency_offset, adjacency,           raw(pair_force), record,
                                radius,           raw(particle_force), raw(particle_torque),
@@ -335,7 +336,6 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
   if constexpr (Friction) {
     workspace.record.resize(state.pairs.size() + 1);
     workspace.record.back() = ForceWorkspace::PairRecord{};
-    if (current_kernel().load(std::memory_order_relaxed) != ForceKernel::scalar) ensure_schedule(state, workspace);
   }
   using Clock = std::chrono::steady_clock;
   const auto t0 = workspace.time_phases ? Clock::now() : Clock::time_point{};

@@ -58,6 +58,13 @@ struct ForceWorkspace {
     std::size_t pairs = 0, entries = 0, particles = 0;
     bool operator==(const ListKey&) const = default;
   } schedule_of;
+
+  // For a caller that changes the pair list or moves particles behind the routine's back: what
+  // is kept from one evaluation to the next for this list and these positions is dropped.
+  void forget_pairs() {
+    idle_gap.clear();
+    schedule_offset.clear();
+  }
 };
 
 // The sweep's per-particle records, sized for n particles (grain_stride(friction) doubles each:

@@ -76,26 +76,41 @@ inline void add_packed(double* p, const __m256d (&increment)[4]) {
   for (int r = 0; r < 3; ++r) _mm256_storeu_pd(p + 4 * r, _mm256_add_pd(_mm256_loadu_pd(p + 4 * r), packed[r]));
 }
 
-// Four particles at a time, their entries in lockstep: four independent chains of additions in
-// flight instead of one, and one loop exit (a mispredicted branch) per four particles instead of
-// per particle. A particle whose entries have run out adds a record of zeros, which leaves its
-// sums bitwise unchanged (they start at +0 and are never -0), so each particle's result is
-// gather_range's exactly.
+// The end of a group of four particles i .. i + 3: their force (and torque) stored, and the
+// second half-kick from them (GatherInput::kick_factor). The four particles' vectors are 12
+// consecutive doubles of each array: packed into three registers and stored whole (masked stores
+// are slow on AMD).
 template <bool Friction>
+inline void finish_group(const GatherInput& g, std::int64_t i, const __m256d (&f)[4], const __m256d (&t)[4]) {
+  store_packed(g.particle_force + 3 * i, f);
+  if constexpr (Friction) store_packed(g.particle_torque + 3 * i, t);
+  if (!g.kick_factor) return;
+  __m256d dv[4], dw[4];
+  for (int q = 0; q < 4; ++q) {
+    dv[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q)]), f[q]);
+    if constexpr (Friction) dw[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q) + 1]), t[q]);
+  }
+  add_packed(g.velocity + 3 * i, dv);
+  if constexpr (Friction) add_packed(g.angular_velocity + 3 * i, dw);
+}
+
+// Without friction: four particles at a time, their entries in lockstep: four independent
+// chains of additions in flight instead of one, and one loop exit (a mispredicted branch) per four
+// particles instead of per particle. A particle whose entries have run out adds zeros, which
+// leave its sums bitwise unchanged (they start at +0 and are never -0), so each particle's result
+// is gather_range's exactly.
 void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
-  alignas(64) static const double zero_record[8] = {};
+  alignas(64) static const double zero_force[4] = {};
   const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
-  const __m256d half = _mm256_set1_pd(0.5);
   std::int64_t i = begin;
   for (; i + 4 <= end; i += 4) {
     std::int32_t first[4], stop[4], longest = 0;
-    __m256d f[4], t[4], R[4];
+    __m256d f[4];
     for (int q = 0; q < 4; ++q) {
       first[q] = g.adjacency_offset[i + q];
       stop[q] = g.adjacency_offset[i + q + 1];
       longest = stop[q] - first[q] > longest ? stop[q] - first[q] : longest;
-      f[q] = t[q] = _mm256_setzero_pd();
-      R[q] = _mm256_set1_pd(g.radius[i + q]);
+      f[q] = _mm256_setzero_pd();
     }
     for (std::int32_t s = 0; s < longest; ++s)
       for (int q = 0; q < 4; ++q) {
@@ -103,39 +118,19 @@ void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
         const std::int32_t entry = g.adjacency[live ? first[q] + s : 0];  // entry 0 exists: longest > 0
         const long long first_side = live ? static_cast<long long>(~entry & 1) << 63 : 0;
         const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
-        const std::int32_t k = entry >> 1;
-        if constexpr (Friction) {
-          const double* r = live ? g.record + 8 * static_cast<std::int64_t>(k) : zero_record;
-          f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_loadu_pd(r), flip));
-          const __m256d arm = _mm256_sub_pd(R[q], _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
-          t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
-        } else {
-          const double* r = live ? g.pair_force + 3 * static_cast<std::int64_t>(k) : zero_record;
-          f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_maskload_pd(r, xyz), flip));
-        }
+        const double* r = live ? g.pair_force + 3 * static_cast<std::int64_t>(entry >> 1) : zero_force;
+        f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_maskload_pd(r, xyz), flip));
       }
-    // The four particles' vectors are 12 consecutive doubles of each array: packed into three
-    // registers and stored whole (masked stores are slow on AMD).
-    store_packed(g.particle_force + 3 * i, f);
-    if constexpr (Friction) store_packed(g.particle_torque + 3 * i, t);
-    if (g.kick_factor) {
-      __m256d dv[4], dw[4];
-      for (int q = 0; q < 4; ++q) {
-        dv[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q)]), f[q]);
-        if constexpr (Friction) dw[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q) + 1]), t[q]);
-      }
-      add_packed(g.velocity + 3 * i, dv);
-      if constexpr (Friction) add_packed(g.angular_velocity + 3 * i, dw);
-    }
+    finish_group<false>(g, i, f, f);
   }
-  gather_range<Friction>(g, i, end);
+  gather_range<false>(g, i, end);
 }
 
-// gather_range4 with friction on the schedule (GatherInput::schedule): the same entries in the
-// same order, each group's in a row, a particle's missing ones pointing at the zero record (which
-// adds -0 to F, flipped as a `first` side, and -(R - 0) * 0 to the torque: the sums unchanged),
-// so no test, no branch and no second index per entry. Particles [begin, end), begin a multiple
-// of 4.
+// With friction, the same lockstep on the schedule (GatherInput::schedule): each group's
+// entries in a row, in adjacency order per particle, a particle's missing ones pointing at the
+// zero record (which adds -0 to F, flipped as a `first` side, and -(R - 0) * 0 to the torque: the
+// sums unchanged), so no test, no branch and no second index per entry. Particles [begin, end),
+// begin a multiple of 4.
 void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end) {
   const __m256d half = _mm256_set1_pd(0.5);
   const double* const record = g.record;
@@ -158,17 +153,7 @@ void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end
         const __m256d arm = _mm256_sub_pd(R[q], _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
         t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
       }
-    store_packed(g.particle_force + 3 * i, f);
-    store_packed(g.particle_torque + 3 * i, t);
-    if (g.kick_factor) {
-      __m256d dv[4], dw[4];
-      for (int q = 0; q < 4; ++q) {
-        dv[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q)]), f[q]);
-        dw[q] = _mm256_mul_pd(_mm256_set1_pd(g.kick_factor[2 * (i + q) + 1]), t[q]);
-      }
-      add_packed(g.velocity + 3 * i, dv);
-      add_packed(g.angular_velocity + 3 * i, dw);
-    }
+    finish_group<true>(g, i, f, t);
   }
   gather_range<true>(g, i, end);
 }
@@ -176,9 +161,8 @@ void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end
 }  // namespace
 
 void gather_avx2(const GatherInput& g, std::int64_t begin, std::int64_t end, bool friction) {
-  if (friction && g.schedule && begin % 4 == 0) gather_scheduled(g, begin, end);
-  else if (friction) gather_range4<true>(g, begin, end);
-  else gather_range4<false>(g, begin, end);
+  if (friction) gather_scheduled(g, begin, end);
+  else gather_range4(g, begin, end);
 }
 
 }  // namespace dem::sweep

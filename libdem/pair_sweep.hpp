@@ -118,12 +118,12 @@ struct GatherInput {
   // lockstep's order, entry s of particle q at schedule[schedule_offset[i / 4] + 4 s + q], a
   // particle's missing entries padded with pair index `record`'s last (a zero record): the
   // gather then reads its entries in a row with no test per entry (ForceWorkspace::schedule).
-  // Null: the adjacency read directly.
+  // Required with friction; without, the adjacency is read directly.
   const std::int32_t* schedule_offset;
   const std::int32_t* schedule;
 };
 
-// Particles [begin, end).
+// Particles [begin, end), begin a multiple of 4 with friction (a schedule group's first).
 void gather_avx2(const GatherInput&, std::int64_t begin, std::int64_t end, bool friction);
 
 }  // namespace dem::sweep
