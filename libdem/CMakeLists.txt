@@ -9,6 +9,7 @@ add_library(dem
   pair_gather_avx2.cpp
   observables.cpp
   engine.cpp
+  team.cpp
   drift_scalar.cpp
   drift_avx512.cpp
   servo.cpp

@@ -4,6 +4,7 @@
 
 #include "libdem/pair_sweep.hpp"
 #include "libdem/reduce.hpp"
+#include "libdem/team.hpp"
 
 #include <algorithm>
 #include <atomic>
@@ -218,16 +219,18 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   const std::vector<std::int64_t> bounds = chunk_bounds(state);
   const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
-  double kn_max = 0, kt_max = 0;
-  std::int64_t skipped = 0;
+  const int team = team_threads(n);
+  struct Most {  // per thread, apart from the others' (a cache line each)
+    alignas(64) double kn_max = 0, kt_max = 0;
+    std::int64_t skipped = 0;
+  };
+  std::vector<Most> most(static_cast<std::size_t>(team));
   // Contiguous chunks per thread, as the particle loops share out the particles (each thread's
   // pairs are then mostly of its own particles), with about equal numbers of pairs: the half list
   // gives the early blocks more pairs than the late ones (their particles' neighbours have the
   // higher indices more often, the periodic images among them). Which thread sweeps a chunk
   // changes no result: each chunk's sums are its own.
-#pragma omp parallel reduction(max : kn_max, kt_max) reduction(+ : skipped) if (n > parallel_threshold)
-  {
-    const std::int64_t threads = omp_get_num_threads(), t = omp_get_thread_num();
+  on_team(team, [&](int t, int threads) {
     const std::int64_t pairs = bounds.back();
     auto first_chunk = [&](std::int64_t share) {  // the first chunk at or after pair pairs * share / threads
       return std::lower_bound(bounds.begin(), bounds.end() - 1, pairs * share / threads) - bounds.begin();
@@ -237,10 +240,18 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
       sweep::ChunkResult r;
       kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
       for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
-      kn_max = std::max(kn_max, r.max_normal_stiffness);
-      kt_max = std::max(kt_max, r.max_tangential_stiffness);
-      skipped += r.skipped_packs;
+      Most& m = most[static_cast<std::size_t>(t)];
+      m.kn_max = std::max(m.kn_max, r.max_normal_stiffness);
+      m.kt_max = std::max(m.kt_max, r.max_tangential_stiffness);
+      m.skipped += r.skipped_packs;
     }
+  });
+  double kn_max = 0, kt_max = 0;
+  std::int64_t skipped = 0;
+  for (const Most& m : most) {
+    kn_max = std::max(kn_max, m.kn_max);
+    kt_max = std::max(kt_max, m.kt_max);
+    skipped += m.skipped;
   }
   Mat3 virial = Mat3::Zero();
   for (const Mat3& v : partial) virial += v;
@@ -296,8 +307,11 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
                                Friction ? workspace.schedule_offset.data() : nullptr,
                                Friction ? workspace.schedule.data() : nullptr};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::int64_t b = 0; b < n; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
+    const std::int64_t blocks = (n + block - 1) / block;
+    on_team(team_threads(n), [&](int t, int threads) {
+      const auto [first, last] = static_share(blocks, t, threads);
+      for (std::int64_t b = first * block; b < last * block; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
+    });
     return;
   }
 #pragma omp parallel for schedule(static) if (n > parallel_threshold)

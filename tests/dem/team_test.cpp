@@ -1,0 +1,90 @@
+// The engine step's thread team (libdem/team.hpp): every share runs once, on its own thread,
+// concurrently; a busy team runs a second caller's job on that caller; sleeping workers wake.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "libdem/team.hpp"
+
+using namespace dem;
+
+TEST(Team, StaticShareIsOpenMPsStaticSchedule) {
+  // What OpenMP's schedule(static) gives each thread, asked of OpenMP itself: the team's loops
+  // keep the particles each thread had under OpenMP (and the sweep's blocks stay with them).
+  for (int threads = 1; threads <= 4; ++threads)
+    for (std::int64_t count = 0; count <= 41; ++count) {
+      std::vector<int> owner(static_cast<std::size_t>(count), -1);
+      int team = 0;
+#pragma omp parallel num_threads(threads)
+      {
+#pragma omp single
+        team = omp_get_num_threads();
+#pragma omp for schedule(static)
+        for (std::int64_t i = 0; i < count; ++i) owner[static_cast<std::size_t>(i)] = omp_get_thread_num();
+      }
+      ASSERT_EQ(team, threads);
+      for (int t = 0; t < threads; ++t) {
+        const auto [begin, end] = static_share(count, t, threads);
+        for (std::int64_t i = 0; i < count; ++i)
+          EXPECT_EQ(owner[static_cast<std::size_t>(i)] == t, i >= begin && i < end)
+              << "count " << count << ", thread " << t << " of " << threads << ", item " << i;
+      }
+    }
+}
+
+TEST(Team, EveryShareRunsOnceOnItsOwnThreadAtTheSameTime) {
+  for (int threads : {2, 3, 2}) {
+    std::atomic<int> arrived{0};
+    std::vector<int> runs(static_cast<std::size_t>(threads), 0);
+    std::vector<std::thread::id> on(static_cast<std::size_t>(threads));
+    std::vector<bool> met(static_cast<std::size_t>(threads), false);
+    on_team(threads, [&](int t, int n) {
+      ASSERT_EQ(n, threads);
+      ++runs[static_cast<std::size_t>(t)];
+      on[static_cast<std::size_t>(t)] = std::this_thread::get_id();
+      // Every share waits here for all the others: only threads running side by side meet
+      // (a team that ran the shares one after the other would time out, not hang).
+      arrived.fetch_add(1);
+      const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+      while (arrived.load() < threads && std::chrono::steady_clock::now() < until) std::this_thread::yield();
+      met[static_cast<std::size_t>(t)] = arrived.load() == threads;
+    });
+    EXPECT_EQ(on[0], std::this_thread::get_id()) << "share 0 is the caller's";
+    for (int t = 0; t < threads; ++t) {
+      EXPECT_EQ(runs[static_cast<std::size_t>(t)], 1) << "share " << t;
+      EXPECT_TRUE(met[static_cast<std::size_t>(t)]) << "share " << t << " ran alone";
+      for (int u = 0; u < t; ++u) EXPECT_NE(on[static_cast<std::size_t>(t)], on[static_cast<std::size_t>(u)]);
+    }
+  }
+}
+
+TEST(Team, ABusyTeamRunsAnotherCallersJobOnThatCaller) {
+  std::vector<std::pair<int, std::thread::id>> inner;
+  std::mutex m;
+  on_team(2, [&](int t, int) {
+    if (t != 0) return;
+    on_team(2, [&](int u, int) {  // the team is busy with the outer job
+      std::lock_guard lock(m);
+      inner.emplace_back(u, std::this_thread::get_id());
+    });
+  });
+  ASSERT_EQ(inner.size(), 2u);
+  EXPECT_EQ(inner[0].first, 0);
+  EXPECT_EQ(inner[1].first, 1);
+  EXPECT_EQ(inner[0].second, std::this_thread::get_id());
+  EXPECT_EQ(inner[1].second, std::this_thread::get_id());
+}
+
+TEST(Team, WorkersAsleepAfterALongPauseStillTakeTheirShare) {
+  for (int round = 0; round < 3; ++round) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // far beyond any spin
+    std::atomic<int> sum{0};
+    on_team(2, [&](int t, int) { sum.fetch_add(t + 1); });
+    EXPECT_EQ(sum.load(), 3);
+  }
+}
