@@ -324,7 +324,7 @@ void Engine::fire_mix() {
 void Engine::update_gap_budget(double dt, const Mat3& D, double max_speed2) {
   workspace_.skip_idle = settings_.skip_idle_packs && law_.friction > 0.0 && std::isfinite(max_speed2);
   if (!workspace_.skip_idle) {
-    workspace_.idle_gap.clear();  // this step's motion is not in the budget
+    workspace_.idle.clear();  // this step's motion is not in the budget
     return;
   }
   const double reach = 2.0 * state_.pairs.max_radius + 2.0 * state_.pairs.skin;

@@ -79,6 +79,15 @@ sweep::Kernel kernel_function(ForceKernel k) {
   }
 }
 
+// The pairs a kernel evaluates at once (its pack, pair_kernel.hpp).
+int kernel_width(ForceKernel k) {
+  switch (k) {
+    case ForceKernel::avx512: return 8;
+    case ForceKernel::avx2: return 4;
+    default: return 1;
+  }
+}
+
 void row_major(const Mat3& m, double* out) {
   for (int a = 0; a < 3; ++a)
     for (int b = 0; b < 3; ++b) out[3 * a + b] = m(a, b);
@@ -203,16 +212,19 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   if (defer_pair_forces) in.force = in.normal = in.normal_force = in.overlap = in.distance = nullptr;
   // Idle packs may be skipped only when their pair forces are not written (deferred) and their
   // records stay as the last evaluation stored them (the same list, the same record array).
+  const ForceKernel which = current_kernel().load(std::memory_order_relaxed);
   if (friction && defer_pair_forces && workspace.skip_idle) {
-    if (workspace.idle_gap.size() != state.pairs.size()) {
-      workspace.idle_gap.assign(state.pairs.size(), -1.0);
-      workspace.idle_stamp.assign(state.pairs.size(), 0.0);
+    // An entry per pair (enough for any width; a pack uses the one at k / W): a kernel of
+    // another width starts afresh.
+    const int width = kernel_width(which);
+    if (workspace.idle.size() != state.pairs.size() || workspace.idle_width != width) {
+      workspace.idle.assign(state.pairs.size(), sweep::IdlePack{-1.0, 0.0});
+      workspace.idle_width = width;
     }
-    in.idle_gap = workspace.idle_gap.data();
-    in.idle_stamp = workspace.idle_stamp.data();
+    in.idle = workspace.idle.data();
     in.gap_budget = workspace.gap_budget;
   }
-  const sweep::Kernel kernel = kernel_function(current_kernel().load(std::memory_order_relaxed));
+  const sweep::Kernel kernel = kernel_function(which);
   // Without friction the cell's motion does not enter (no tangential slip).
   const bool cell_moves = friction && cell_increment != Mat3::Zero();
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "libdem/contact_law.hpp"
+#include "libdem/pair_sweep.hpp"
 #include "libdem/state.hpp"
 
 namespace dem {
@@ -37,14 +38,16 @@ struct ForceWorkspace {
   // True when `grain` already holds the particles as they are (the engine's drift writes it as it
   // moves them, grain_records below): the next evaluation uses it as it is, once.
   bool grain_current = false;
-  // Idle packs skipped (sweep::Input::idle_gap), for a caller that bounds the motion between
+  // Idle packs skipped (sweep::Input::idle), for a caller that bounds the motion between
   // evaluations: gap_budget grows by at least the largest change of any listed pair's surface
-  // gap since the last evaluation; clearing idle_gap forgets every pack (after a list build, or
+  // gap since the last evaluation; clearing idle forgets every pack (after a list build, or
   // when the state was changed from outside). skip_idle false: every pack evaluated. Skipping
-  // changes no result, only the work.
+  // changes no result, only the work. The entries are per pack of the kernel that made them
+  // (idle_width pairs): another kernel starts afresh.
   bool skip_idle = false;
   double gap_budget = 0;
-  std::vector<double> idle_gap, idle_stamp;
+  std::vector<sweep::IdlePack> idle;
+  int idle_width = 0;
   // With time_phases, the wall time of the pair sweep and of the gather (with any half-kick in
   // it) is added here at each evaluation (a benchmark's breakdown; two clock reads each).
   bool time_phases = false;
@@ -62,7 +65,7 @@ struct ForceWorkspace {
   // For a caller that changes the pair list or moves particles behind the routine's back: what
   // is kept from one evaluation to the next for this list and these positions is dropped.
   void forget_pairs() {
-    idle_gap.clear();
+    idle.clear();
     schedule_offset.clear();
   }
 };

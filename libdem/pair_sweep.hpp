@@ -16,6 +16,10 @@
 
 namespace dem::sweep {
 
+struct IdlePack {
+  double gap, stamp;
+};
+
 struct Input {
   // Per pair (k): particles, periodic shift (3 int32 per pair).
   const std::int32_t* first;
@@ -44,12 +48,13 @@ struct Input {
   std::uint8_t* sliding;
   double* gather_record;
   // With friction and the pair forces deferred, idle packs that cannot touch yet are skipped
-  // (pair_kernel.hpp): per pack, at its first pair k, the smallest surface gap r - (R_i + R_j)
-  // among its pairs when it was last found idle (else -1), and the gap budget then; gap_budget
-  // bounds how much any listed pair's gap can have changed since the arrays were cleared (the
-  // engine adds each step's bound). Null: every pack evaluated.
-  double* idle_gap;
-  double* idle_stamp;
+  // (pair_kernel.hpp): per pack of the kernel's W pairs from pair k, at idle[k / W] (distinct
+  // for any two packs of a sweep: they start at least W pairs apart), the smallest surface gap
+  // r - (R_i + R_j) among its pairs when it was last found idle (else -1), and the gap budget
+  // then; gap_budget bounds how much any listed pair's gap can have changed since the array was
+  // cleared (the engine adds each step's bound). Null: every pack evaluated. One 16-byte entry a
+  // pack, four packs a cache line (an entry per pair, as before, cost two lines a pack).
+  IdlePack* idle;
   double gap_budget;
   // The increment; matrices row-major.
   double H[9];                // cell at the end of the increment
@@ -72,7 +77,7 @@ struct ChunkResult {
   double virial[9];
   double max_normal_stiffness;
   double max_tangential_stiffness;
-  std::int64_t skipped_packs;  // idle packs not evaluated (Input::idle_gap)
+  std::int64_t skipped_packs;  // idle packs not evaluated (Input::idle)
 };
 
 // Sweeps pairs [begin, end). Friction: the tangential law and

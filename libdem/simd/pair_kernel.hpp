@@ -212,11 +212,14 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   using M = typename P::M;
   if constexpr (Friction && !Tail) {
     // An idle pack whose smallest gap the motion since its last evaluation cannot have closed
-    // (in.idle_gap: the engine's bound on any gap's change): still idle, its record still the
+    // (in.gap_budget: the engine's bound on any gap's change): still idle, its record still the
     // zeros it stored, its virial terms zeros (adding +0 leaves a sum that is never -0 as it is).
-    if (in.idle_gap && in.gap_budget - in.idle_stamp[k] < in.idle_gap[k]) {
-      ++sums.skipped;
-      return;
+    if (in.idle) {
+      const IdlePack& idle = in.idle[static_cast<std::uint64_t>(k) / P::W];
+      if (in.gap_budget - idle.stamp < idle.gap) {
+        ++sums.skipped;
+        return;
+      }
     }
   }
   Geometry<P> g;
@@ -233,13 +236,12 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     // only, so any finite value gives its sums bitwise.
     if (!P::any(touching) && !P::any_set(in.history_normal + 3 * k)) {
       P::store_zero_records(in.gather_record + 8 * k);
-      if (in.idle_gap) {
+      if (in.idle) {
         double gap[P::W];
         P::to_array(c.zero - g.overlap, gap);
         double smallest = gap[0];
         for (int l = 1; l < P::W; ++l) smallest = gap[l] < smallest ? gap[l] : smallest;
-        in.idle_gap[k] = smallest;
-        in.idle_stamp[k] = in.gap_budget;
+        in.idle[static_cast<std::uint64_t>(k) / P::W] = {smallest, in.gap_budget};
       }
       if (in.force) {
         g.n = none;
@@ -254,7 +256,10 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   const V3<P>& n = g.n;
   V3<P> F = scaled(g.f_N, n);
   if constexpr (Friction && !Tail) {
-    if (in.idle_gap) in.idle_gap[k] = -1.0;  // not idle: evaluated next time
+    if (in.idle) {  // not idle: evaluated next time (stored only when it changes: no dirty line)
+      double& gap = in.idle[static_cast<std::uint64_t>(k) / P::W].gap;
+      if (gap != -1.0) gap = -1.0;
+    }
   }
   if constexpr (Friction) {
     const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
