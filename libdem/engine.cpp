@@ -242,14 +242,14 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) 
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) in.H_inv[3 * a + b] = H_inv(a, b), in.H[3 * a + b] = H(a, b);
     const auto drift = force_kernel() == ForceKernel::avx512 ? sweep::drift_avx512 : sweep::drift_scalar;
-    // Each thread's blocks as schedule(static) would share them (team.hpp), maxima per thread.
+    // Blocks of particles shared out as schedule(static) would (team.hpp), maxima per thread.
     const int threads = team_threads(n);
     std::vector<sweep::DriftResult> most(static_cast<std::size_t>(threads));
-    const std::int64_t blocks = (n + pair_block - 1) / pair_block;
-    on_team(threads, [&](int t, int team) {
-      const auto [first, last] = static_share(blocks, t, team);
+    SharedItems blocks = SharedItems::even((n + pair_block - 1) / pair_block, threads);
+    on_team(threads, [&](int t, int) {
       sweep::DriftResult m{0.0, 0.0};
-      for (std::int64_t b = first * pair_block; b < last * pair_block; b += pair_block) {
+      for (std::int64_t block; (block = blocks.next(t)) >= 0;) {
+        const std::int64_t b = block * pair_block;
         const sweep::DriftResult r = drift(in, b, std::min(n, b + pair_block));
         m.moved2 = std::max(m.moved2, r.moved2);
         m.speed2 = std::max(m.speed2, r.speed2);

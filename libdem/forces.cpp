@@ -240,15 +240,17 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   // Contiguous chunks per thread, as the particle loops share out the particles (each thread's
   // pairs are then mostly of its own particles), with about equal numbers of pairs: the half list
   // gives the early blocks more pairs than the late ones (their particles' neighbours have the
-  // higher indices more often, the periodic images among them). Which thread sweeps a chunk
-  // changes no result: each chunk's sums are its own.
-  on_team(team, [&](int t, int threads) {
+  // higher indices more often, the periodic images among them). A thread done with its run takes
+  // what is left of the other's (SharedItems). Which thread sweeps a chunk changes no result:
+  // each chunk's sums are its own.
+  std::vector<std::int64_t> run_start(static_cast<std::size_t>(team) + 1, n_chunks);
+  for (int t = 0; t < team; ++t) {  // the first chunk at or after pair pairs * t / team
     const std::int64_t pairs = bounds.back();
-    auto first_chunk = [&](std::int64_t share) {  // the first chunk at or after pair pairs * share / threads
-      return std::lower_bound(bounds.begin(), bounds.end() - 1, pairs * share / threads) - bounds.begin();
-    };
-    const std::int64_t c_end = t + 1 == threads ? n_chunks : first_chunk(t + 1);
-    for (std::int64_t c = t == 0 ? 0 : first_chunk(t); c < c_end; ++c) {
+    run_start[static_cast<std::size_t>(t)] = std::lower_bound(bounds.begin(), bounds.end() - 1, pairs * t / team) - bounds.begin();
+  }
+  SharedItems chunks(run_start);
+  on_team(team, [&](int t, int) {
+    for (std::int64_t c; (c = chunks.next(t)) >= 0;) {
       sweep::ChunkResult r;
       kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
       for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
@@ -319,10 +321,10 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
                                Friction ? workspace.schedule_offset.data() : nullptr,
                                Friction ? workspace.schedule.data() : nullptr};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
-    const std::int64_t blocks = (n + block - 1) / block;
-    on_team(team_threads(n), [&](int t, int threads) {
-      const auto [first, last] = static_share(blocks, t, threads);
-      for (std::int64_t b = first * block; b < last * block; b += block) sweep::gather_avx2(g, b, std::min(n, b + block), Friction);
+    const int threads = team_threads(n);
+    SharedItems blocks = SharedItems::even((n + block - 1) / block, threads);
+    on_team(threads, [&](int t, int) {
+      for (std::int64_t b; (b = blocks.next(t)) >= 0;) sweep::gather_avx2(g, b * block, std::min(n, (b + 1) * block), Friction);
     });
     return;
   }

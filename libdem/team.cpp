@@ -10,6 +10,14 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <linux/futex.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <climits>
+#endif
+
 #include "libdem/reduce.hpp"
 
 namespace dem {
@@ -18,10 +26,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// How long a waiting thread spins before it sleeps, at most: about twice what waking a sleeping
-// thread costs on these machines (~25 us, futex through a hypervisor), so a wait costs at most
-// about twice the best choice made in hindsight (the classic bound for spin-then-block).
-constexpr double max_spin_us = 50.0;
+// How long a waiting thread spins before it sleeps: about twice what waking a sleeping thread
+// costs on these machines (~25 us, futex through a hypervisor), so a wait costs at most about
+// twice the best choice made in hindsight (the classic bound for spin-then-block).
+constexpr auto spin_limit = std::chrono::microseconds(50);
+
+// When other work wants our cores, spinning costs more than that bound says: Linux lets a thread
+// that wakes from sleep preempt a running one at once, but a spinning thread queues for its time
+// slice like any other. The team notices it where no other cause is possible: the caller waits
+// for the workers' shares, which end within one item of each other (SharedItems), so a wait far
+// longer than an item means a worker lost its core. Every wait then sleeps at once for a while,
+// and spinning is tried again after. Measured beside one busy process (2 threads, 10,000
+// spheres): 1.03-1.1x the time of never spinning, against 1.2x without this rule; on a quiet
+// machine 16-20 % faster than never spinning.
+constexpr auto descheduled_wait = std::chrono::microseconds(300);
+constexpr auto sleep_at_once_for = std::chrono::milliseconds(100);
 
 inline void relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -29,40 +48,48 @@ inline void relax() {
 #endif
 }
 
-// A waiter's spin budget, adapted to how its waits end. On a quiet machine the other thread is
-// running and the wait ends within a few microseconds: the budget stays at its maximum. When
-// other work wants the cores (more runnable threads than cores), the thread waited for is often
-// descheduled for a time slice, the spin cannot end the wait, and the spinning thread only holds
-// a core the other one needs (measured: 1.8x slower than sleeping at once beside one busy
-// process). So: each wait that had to sleep halves the budget, each wait that spinning ended
-// adds 5 us back.
-struct SpinBudget {
-  double us = max_spin_us;
-  void ended_spinning() { us = std::min(max_spin_us, us + 5.0); }
-  void had_to_sleep() { us *= 0.5; }
-};
+// A word threads wait on for a change, asleep in the kernel (a futex) once they stop spinning.
+// Not std::atomic::wait: GCC 12's yields the core four times before it sleeps (sched_yield),
+// which beside a busy process hands that process the core for the rest of its time slice.
+struct WaitWord {
+  std::atomic<std::uint32_t> value{0};
+  std::atomic<int> sleepers{0};
 
-// Waits until `word` no longer holds `old` (spinning up to the budget, then asleep in
-// std::atomic::wait, a futex on Linux), and returns what it holds then. The writer notifies.
-std::uint32_t wait_change(const std::atomic<std::uint32_t>& word, std::uint32_t old, SpinBudget& budget) {
-  const auto start = Clock::now();
-  const auto limit = std::chrono::duration<double, std::micro>(budget.us);
-  for (int i = 1;; ++i) {
-    const std::uint32_t now = word.load(std::memory_order_acquire);
-    if (now != old) {
-      budget.ended_spinning();
-      return now;
+  // Waits until the word no longer holds `old` (spinning up to `spin`, then asleep), and
+  // returns what it holds then.
+  std::uint32_t wait_change(std::uint32_t old, Clock::duration spin) {
+    const auto start = Clock::now();
+    for (int i = 1;; ++i) {
+      const std::uint32_t now = value.load(std::memory_order_acquire);
+      if (now != old) return now;
+      relax();
+      if (i % 64 == 0 && Clock::now() - start > spin) break;
     }
-    relax();
-    if (i % 64 == 0 && Clock::now() - start > limit) break;
+    // Counted before the value is read again (both seq_cst), so a writer either sees a sleeper
+    // and wakes it, or this thread sees the new value and does not sleep.
+    sleepers.fetch_add(1);
+    std::uint32_t now;
+    while ((now = value.load()) == old) sleep_while(old);
+    sleepers.fetch_sub(1);
+    return now;
   }
-  budget.had_to_sleep();
-  for (;;) {
-    word.wait(old, std::memory_order_acquire);
-    const std::uint32_t now = word.load(std::memory_order_acquire);
-    if (now != old) return now;
+  // After a change of value (seq_cst): wakes the threads asleep on it, if any.
+  void wake_all() {
+    if (sleepers.load() > 0) wake();
   }
-}
+
+ private:
+#if defined(__linux__)
+  std::uint32_t* address() { return reinterpret_cast<std::uint32_t*>(&value); }
+  void sleep_while(std::uint32_t old) {  // returns at once if the value is no longer old
+    syscall(SYS_futex, address(), FUTEX_WAIT_PRIVATE, old, nullptr, nullptr, 0);
+  }
+  void wake() { syscall(SYS_futex, address(), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr, nullptr, 0); }
+#else
+  void sleep_while(std::uint32_t old) { value.wait(old); }
+  void wake() { value.notify_all(); }
+#endif
+};
 
 class Team {
  public:
@@ -76,14 +103,18 @@ class Team {
   void run(int threads, void (*body)(void*, int, int), void* context) {
     while (static_cast<int>(workers_.size()) < threads - 1) {
       const int index = static_cast<int>(workers_.size()) + 1;
-      workers_.emplace_back([this, index, seen = job_.load(std::memory_order_relaxed)] { work(index, seen); });
+      workers_.emplace_back([this, index, seen = job_.value.load(std::memory_order_relaxed)] { work(index, seen); });
     }
     body_ = body;
     context_ = context;
-    remaining_.store(static_cast<std::uint32_t>(threads - 1), std::memory_order_relaxed);
+    remaining_.value.store(static_cast<std::uint32_t>(threads - 1), std::memory_order_relaxed);
     post(threads);
     body(context, 0, threads);
-    for (std::uint32_t left; (left = remaining_.load(std::memory_order_acquire)) != 0;) wait_change(remaining_, left, budget_);
+    const auto done = Clock::now();
+    for (std::uint32_t left; (left = remaining_.value.load(std::memory_order_acquire)) != 0;) remaining_.wait_change(left, spin());
+    const auto now = Clock::now();
+    if (now - done > descheduled_wait)
+      sleep_at_once_until_.store((now + sleep_at_once_for).time_since_epoch().count(), std::memory_order_relaxed);
   }
 
   std::mutex mutex_;
@@ -92,31 +123,35 @@ class Team {
   // The job word: a counter in the high 24 bits (a new value per job), the job's thread count
   // in the low 8, read together so a worker that does not take part never reads the job's
   // other fields (which the next job may be writing).
+  Clock::duration spin() const {
+    const Clock::rep now = Clock::now().time_since_epoch().count();
+    return now < sleep_at_once_until_.load(std::memory_order_relaxed) ? Clock::duration::zero() : Clock::duration(spin_limit);
+  }
+
   void post(int threads) {
-    const std::uint32_t next = ((job_.load(std::memory_order_relaxed) >> 8) + 1) << 8 | static_cast<std::uint32_t>(threads);
-    job_.store(next, std::memory_order_release);
-    job_.notify_all();
+    const std::uint32_t next = ((job_.value.load(std::memory_order_relaxed) >> 8) + 1) << 8 | static_cast<std::uint32_t>(threads);
+    job_.value.store(next);
+    job_.wake_all();
   }
 
   // `seen`: the job word when the worker was made (the jobs before it are not its own).
   void work(int index, std::uint32_t seen) {
-    SpinBudget budget;
     for (;;) {
-      seen = wait_change(job_, seen, budget);
+      seen = job_.wait_change(seen, spin());
       if (stop_.load(std::memory_order_relaxed)) return;
       if (index < static_cast<int>(seen & 0xff)) {
         body_(context_, index, static_cast<int>(seen & 0xff));
-        if (remaining_.fetch_sub(1, std::memory_order_acq_rel) == 1) remaining_.notify_one();
+        if (remaining_.value.fetch_sub(1) == 1) remaining_.wake_all();
       }
     }
   }
 
   std::vector<std::thread> workers_;
-  std::atomic<std::uint32_t> job_{0}, remaining_{0};
+  WaitWord job_, remaining_;
   std::atomic<bool> stop_{false};
   void (*body_)(void*, int, int) = nullptr;
   void* context_ = nullptr;
-  SpinBudget budget_;  // the caller's, waiting for the workers
+  std::atomic<Clock::rep> sleep_at_once_until_{0};  // Clock time: before it, no thread spins
 };
 
 Team& team() {

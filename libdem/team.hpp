@@ -6,16 +6,20 @@
 // Why not OpenMP's team: a 10,000-sphere step at 2 threads lasts ~300 us and has three parallel
 // loops. With OMP_WAIT_POLICY=passive (what a machine shared with other work needs, README
 // "Speed") every loop wakes a sleeping worker through the kernel, ~25 us here, and the worker
-// starts its share that much late: about a fifth of the step. With OpenMP's default wait policy
-// a worker spins ~ms: when another process wants the core, our waiting thread holds it and the
-// thread we wait for loses its time slice (2 threads several times slower than 1,
-// bench/README.md). Spinning for a bounded time (team.cpp: about twice the cost of a wake) then
-// sleeping gets both: no wake inside a step on a quiet machine, and at most that bound wasted
-// per loop on a busy one.
+// starts its share that much late. With OpenMP's default wait policy a worker spins ~ms: when
+// another process wants the core, our waiting thread holds it and the thread we wait for loses
+// its time slice (2 threads several times slower than 1, bench/README.md). This team spins for
+// a bounded time (team.cpp: about twice the cost of a wake) then sleeps, and stops spinning for
+// a while when it sees a worker lose its core; and its loops let a thread that is done take the
+// items left of a slower one (SharedItems: the two cores of these machines differ by up to 40 %
+// at times, another machine's work sharing one of them).
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 namespace dem {
 
@@ -46,5 +50,48 @@ inline std::pair<std::int64_t, std::int64_t> static_share(std::int64_t count, in
   const std::int64_t begin = t * q + std::min<std::int64_t>(t, r);
   return {begin, begin + q + (t < r ? 1 : 0)};
 }
+
+// The items of a parallel loop, each thread first taking its own contiguous run in order and,
+// when that is done, what is left of the others' runs. On equal cores each thread keeps its own
+// items (the particles it drifted are the ones whose pairs it sweeps and gathers); when one core
+// is slower (another virtual machine's work on the same physical core: 40 % slower at times
+// here) its thread takes fewer, instead of the step waiting for it. Which thread takes an item
+// changes no result: every caller keeps each item's result apart, or takes maxima.
+class SharedItems {
+ public:
+  // Thread t's run: items [run_start[t], run_start[t + 1]).
+  explicit SharedItems(const std::vector<std::int64_t>& run_start)
+      : threads_(static_cast<int>(run_start.size()) - 1), runs_(new Run[run_start.size() - 1]) {
+    for (int t = 0; t < threads_; ++t) {
+      runs_[t].next.store(run_start[t], std::memory_order_relaxed);
+      runs_[t].end = run_start[t + 1];
+    }
+  }
+  // Runs shared out as static_share does.
+  static SharedItems even(std::int64_t count, int threads) {
+    std::vector<std::int64_t> start(static_cast<std::size_t>(threads) + 1);
+    for (int t = 0; t < threads; ++t) start[static_cast<std::size_t>(t)] = static_share(count, t, threads).first;
+    start.back() = count;
+    return SharedItems(start);
+  }
+  // The next item for thread t (its own, then the next threads' in turn), or -1 when none is left.
+  std::int64_t next(int t) {
+    for (int k = 0; k < threads_; ++k) {
+      Run& r = runs_[(t + k) % threads_];
+      if (r.next.load(std::memory_order_relaxed) >= r.end) continue;
+      const std::int64_t item = r.next.fetch_add(1, std::memory_order_relaxed);
+      if (item < r.end) return item;
+    }
+    return -1;
+  }
+
+ private:
+  struct alignas(64) Run {  // a cache line each: the owner's claims do not disturb the others'
+    std::atomic<std::int64_t> next{0};
+    std::int64_t end = 0;
+  };
+  int threads_;
+  std::unique_ptr<Run[]> runs_;
+};
 
 }  // namespace dem

@@ -88,3 +88,33 @@ TEST(Team, WorkersAsleepAfterALongPauseStillTakeTheirShare) {
     EXPECT_EQ(sum.load(), 3);
   }
 }
+
+TEST(Team, SharedItemsGiveEveryItemOnceAndASlowThreadFewer) {
+  constexpr std::int64_t count = 400;
+  SharedItems items = SharedItems::even(count, 2);
+  std::vector<int> taken_by(count, -1);
+  std::atomic<int> collisions{0};
+  std::int64_t taken[2] = {0, 0};
+  on_team(2, [&](int t, int) {
+    for (std::int64_t i; (i = items.next(t)) >= 0;) {
+      if (taken_by[static_cast<std::size_t>(i)] != -1) collisions.fetch_add(1);
+      taken_by[static_cast<std::size_t>(i)] = t;
+      ++taken[t];
+      // Thread 1 is the slow core: 200 us an item against 20 us.
+      if (t == 1) std::this_thread::sleep_for(std::chrono::microseconds(200));
+      else for (const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(20); std::chrono::steady_clock::now() < until;) {}
+    }
+  });
+  EXPECT_EQ(collisions.load(), 0);
+  for (std::int64_t i = 0; i < count; ++i) EXPECT_NE(taken_by[static_cast<std::size_t>(i)], -1) << "item " << i;
+  EXPECT_EQ(taken[0] + taken[1], count);
+  EXPECT_GT(taken[0], count * 3 / 4) << "the fast thread took over the slow one's run";
+  EXPECT_EQ(taken_by[0], 0) << "thread 0 starts on its own run";
+  // Alone, a thread takes its own run in order, then the next threads' runs (runs 0-1, 2-3, 4).
+  SharedItems alone = SharedItems::even(5, 3);
+  for (std::int64_t expect : {0, 1, 2, 3, 4}) {
+    const std::int64_t got = alone.next(1);
+    EXPECT_EQ(got, expect == 0 ? 2 : expect == 1 ? 3 : expect == 2 ? 4 : expect - 3);
+  }
+  EXPECT_EQ(alone.next(0), -1);
+}
