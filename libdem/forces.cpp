@@ -116,6 +116,16 @@ int fill_grain_records(const Particles& p, bool friction, ForceWorkspace& worksp
   return stride;
 }
 
+ForceWorkspace::ListKey list_key(const State& state) {
+  const PairList& list = state.pairs;
+  return {list.adjacency.data(), list.size(), list.adjacency.size(), state.particles.size()};
+}
+
+// Whether the workspace holds the gather's schedule for the list in `state`.
+bool schedule_made(const State& state, const ForceWorkspace& w) {
+  return w.schedule_of == list_key(state) && !w.schedule_offset.empty();
+}
+
 sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                          State& s, ForceWorkspace& workspace, bool friction) {
   std::vector<ForceWorkspace::PairRecord>& records = workspace.record;
@@ -139,6 +149,10 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   in.history_normal = raw(h.normal);
   in.sliding = h.sliding.data();
   in.gather_record = records.empty() ? nullptr : records.data()->v;
+  if (friction && schedule_made(s, workspace)) {  // the gather's skin pairs (Input::skin)
+    in.skin = workspace.skin.data();
+    in.skin_active = workspace.skin_active.data();
+  }
   row_major(s.cell.H, in.H);
   row_major(cell_increment, in.cell_increment);
   row_major(cell_increment * s.cell.H.inverse() * dt, in.dH_Hinv_dt);
@@ -275,28 +289,50 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
 // Pass 2, fixed-order gather: each particle sums its own pairs in adjacency order, so bitwise
 // the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
 // zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
-// The gather's schedule (sweep::GatherInput::schedule) for the list in `state`, if not made yet.
-void ensure_schedule(const State& state, ForceWorkspace& w) {
+// The entries of each group of four particles in lockstep order (sweep::GatherInput::schedule):
+// of each particle, those `keep` accepts, in adjacency order, a particle's missing ones padded
+// with `padding`.
+template <class Keep>
+void lockstep(const PairList& list, std::size_t n, std::int32_t padding, Keep keep, std::vector<std::int32_t>& offset,
+              std::vector<std::int32_t>& schedule) {
+  const std::size_t groups = n / 4;
+  offset.assign(groups + 1, 0);
+  schedule.clear();
+  std::vector<std::int32_t> kept[4];
+  for (std::size_t g = 0; g < groups; ++g) {
+    std::size_t longest = 0;
+    for (std::size_t q = 0; q < 4; ++q) {
+      kept[q].clear();
+      for (std::int32_t at = list.adjacency_offset[4 * g + q]; at < list.adjacency_offset[4 * g + q + 1]; ++at) {
+        const std::int32_t entry = list.adjacency[static_cast<std::size_t>(at)];
+        if (keep(entry)) kept[q].push_back(entry);
+      }
+      longest = std::max(longest, kept[q].size());
+    }
+    for (std::size_t e = 0; e < longest; ++e)
+      for (std::size_t q = 0; q < 4; ++q) schedule.push_back(e < kept[q].size() ? kept[q][e] : padding);
+    offset[g + 1] = static_cast<std::int32_t>(schedule.size());
+  }
+}
+
+// The gather's schedules (sweep::GatherInput::schedule, core_schedule) for the list in `state`,
+// if not made yet, from the records the sweep just wrote: the pairs whose record is zeros now are
+// the skin, and no group has seen one of them touch yet.
+void ensure_schedule(const State& state, const std::vector<ForceWorkspace::PairRecord>& records, ForceWorkspace& w) {
+  if (schedule_made(state, w)) return;
   const PairList& list = state.pairs;
   const std::size_t n = state.particles.size();
-  const ForceWorkspace::ListKey key{list.adjacency.data(), list.size(), list.adjacency.size(), n};
-  if (w.schedule_of == key && !w.schedule_offset.empty()) return;
   const std::int32_t padding = static_cast<std::int32_t>(2 * list.size());  // the zero record, `first` side
-  const std::size_t groups = n / 4;
-  w.schedule_offset.assign(groups + 1, 0);
-  w.schedule.clear();
-  for (std::size_t g = 0; g < groups; ++g) {
-    std::int32_t longest = 0;
-    for (std::size_t q = 0; q < 4; ++q)
-      longest = std::max(longest, list.adjacency_offset[4 * g + q + 1] - list.adjacency_offset[4 * g + q]);
-    for (std::int32_t e = 0; e < longest; ++e)
-      for (std::size_t q = 0; q < 4; ++q) {
-        const std::int32_t at = list.adjacency_offset[4 * g + q] + e;
-        w.schedule.push_back(at < list.adjacency_offset[4 * g + q + 1] ? list.adjacency[static_cast<std::size_t>(at)] : padding);
-      }
-    w.schedule_offset[g + 1] = static_cast<std::int32_t>(w.schedule.size());
+  lockstep(list, n, padding, [](std::int32_t) { return true; }, w.schedule_offset, w.schedule);
+  w.skin.assign(list.size(), 0);
+  for (std::size_t k = 0; k < list.size(); ++k) {
+    const double* r = records[k].v;  // F, n x F
+    w.skin[k] = r[0] == 0.0 && r[1] == 0.0 && r[2] == 0.0 && r[3] == 0.0 && r[4] == 0.0 && r[5] == 0.0;
   }
-  w.schedule_of = key;
+  lockstep(list, n, padding, [&](std::int32_t entry) { return !w.skin[static_cast<std::size_t>(entry >> 1)]; },
+           w.core_schedule_offset, w.core_schedule);
+  w.skin_active.assign(n / 4 + 1, 0);
+  w.schedule_of = list_key(state);
 }
 
 template <bool Friction>
@@ -312,14 +348,17 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
   if (current_kernel().load(std::memory_order_relaxed) != ForceKernel::scalar) {
     // The same sums on AVX registers (pair_gather_avx2.cpp), in blocks of particles.
-    if constexpr (Friction) ensure_schedule(state, workspace);
+    if constexpr (Friction) ensure_schedule(state, records, workspace);
     auto raw = [](auto* v) { return reinterpret_cast<double*>(const_cast<Vec3*>(v)); };  // Vec3: 3 doubles
     const sweep::GatherInput g{adjacency_offset, adjacency,           raw(pair_force), record,
                                radius,           raw(particle_force), raw(particle_torque),
                                kick_factor,      raw(state.particles.velocity.data()),
                                raw(state.particles.angular_velocity.data()),
                                Friction ? workspace.schedule_offset.data() : nullptr,
-                               Friction ? workspace.schedule.data() : nullptr};
+                               Friction ? workspace.schedule.data() : nullptr,
+                               Friction ? workspace.core_schedule_offset.data() : nullptr,
+                               Friction ? workspace.core_schedule.data() : nullptr,
+                               Friction ? workspace.skin_active.data() : nullptr};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
     const int threads = team_threads(n);
     SharedItems blocks = SharedItems::even((n + block - 1) / block, threads);

@@ -56,6 +56,9 @@ struct ForceWorkspace {
   // and kept while it stands: made again when the list's size, the adjacency's size or its data
   // address differ from schedule_of (a rebuilt or copied list), or when cleared.
   std::vector<std::int32_t> schedule_offset, schedule;
+  // With it, the core schedule, the skin pairs and the groups' flags (sweep::Input::skin).
+  std::vector<std::int32_t> core_schedule_offset, core_schedule;
+  std::vector<std::uint8_t> skin, skin_active;
   struct ListKey {
     const void* adjacency = nullptr;
     std::size_t pairs = 0, entries = 0, particles = 0;

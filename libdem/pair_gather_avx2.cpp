@@ -141,8 +141,12 @@ void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end
       f[q] = t[q] = _mm256_setzero_pd();
       R[q] = _mm256_set1_pd(g.radius[i + q]);
     }
-    const std::int32_t* entry = g.schedule + g.schedule_offset[i / 4];
-    const std::int32_t* const stop = g.schedule + g.schedule_offset[i / 4 + 1];
+    // The core entries alone while no skin pair of the group touches (GatherInput::core_schedule).
+    const bool full = g.skin_active[i / 4] != 0;
+    const std::int32_t* const schedule = full ? g.schedule : g.core_schedule;
+    const std::int32_t* const offset = full ? g.schedule_offset : g.core_schedule_offset;
+    const std::int32_t* entry = schedule + offset[i / 4];
+    const std::int32_t* const stop = schedule + offset[i / 4 + 1];
     for (; entry < stop; entry += 4)
       for (int q = 0; q < 4; ++q) {
         // F acts on `second`, -F on `first`: the sign bits flipped by the entry's low bit.

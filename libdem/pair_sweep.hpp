@@ -56,6 +56,12 @@ struct Input {
   // pack, four packs a cache line (an entry per pair, as before, cost two lines a pack).
   IdlePack* idle;
   double gap_budget;
+  // With friction, once the gather's schedule is made (GatherInput::core_schedule): per pair, 1
+  // if its record was zeros then (a "skin" pair, left out of the core schedule), and per group of
+  // four particles (i / 4) a flag the sweep sets when a skin pair of its particles touches, so
+  // the gather goes back to the full schedule for the group. Null: not tracked.
+  const std::uint8_t* skin;
+  std::uint8_t* skin_active;
   // The increment; matrices row-major.
   double H[9];                // cell at the end of the increment
   double cell_increment[9];   // dH = H_end - H_start
@@ -126,6 +132,13 @@ struct GatherInput {
   // Required with friction; without, the adjacency is read directly.
   const std::int32_t* schedule_offset;
   const std::int32_t* schedule;
+  // The same for the entries of the core pairs alone (those whose record was not zeros when the
+  // schedule was made), used for a group whose skin_active flag (Input::skin_active) is not set:
+  // its skin pairs' records are still zeros, and leaving zeros out of a sum changes no bit (the
+  // sums start at +0 and are never -0). About a third of the entries of a dense packing.
+  const std::int32_t* core_schedule_offset;
+  const std::int32_t* core_schedule;
+  const std::uint8_t* skin_active;
 };
 
 // Particles [begin, end), begin a multiple of 4 with friction (a schedule group's first).

@@ -203,6 +203,17 @@ inline void store_pair_forces(const Input& in, const Constants<P>& c, std::int64
   P::store(in.distance + k, g.r);
 }
 
+// Of pairs k .. k + count - 1 (count <= 8), those touching (bit l of `touching`) and in the
+// gather's skin (byte l of `skin`): the groups of both their particles flagged (Input::skin).
+// Threads may flag the same group at once: relaxed atomic stores of the same 1.
+inline void mark_skin_touching(const Input& in, std::int64_t k, int count, unsigned touching, std::uint64_t skin) {
+  for (int l = 0; l < count; ++l)
+    if (((touching >> l) & 1u) && ((skin >> (8 * l)) & 0xffu)) {
+      __atomic_store_n(in.skin_active + in.first[k + l] / 4, std::uint8_t{1}, __ATOMIC_RELAXED);
+      __atomic_store_n(in.skin_active + in.second[k + l] / 4, std::uint8_t{1}, __ATOMIC_RELAXED);
+    }
+}
+
 // Pairs k .. k + W - 1: the contact law, the pairs' slots of the output arrays, and their terms
 // of the sums (virial slot `slot`, or with Tail the virial's serial tail).
 template <class P, bool Friction, bool CellMoves, bool Tail, class V>
@@ -298,6 +309,11 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     const V3<P> Fk = select<P>(touching, F, none);
     const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, g.overlap, c.zero};
     P::store_records(in.gather_record + 8 * k, record);
+    if (in.skin) {  // a skin pair touching: its particles' groups go back to the full schedule
+      std::uint64_t skin = 0;
+      __builtin_memcpy(&skin, in.skin + k, P::W);
+      if (skin != 0) [[unlikely]] mark_skin_touching(in, k, P::W, P::bits(touching), skin);
+    }
   }
   // With friction, state.pair_forces may be left to fill_pair_forces (null outputs): the gather
   // reads the record.
