@@ -51,21 +51,21 @@ inline std::pair<std::int64_t, std::int64_t> static_share(std::int64_t count, in
   return {begin, begin + q + (t < r ? 1 : 0)};
 }
 
-// The items of a parallel loop, each thread first taking its own contiguous run in order and,
-// when that is done, what is left of the others' runs. On equal cores each thread keeps its own
-// items (the particles it drifted are the ones whose pairs it sweeps and gathers); when one core
-// is slower (another virtual machine's work on the same physical core: 40 % slower at times
-// here) its thread takes fewer, instead of the step waiting for it. Which thread takes an item
-// changes no result: every caller keeps each item's result apart, or takes maxima.
+// The items of a parallel loop, each thread taking its own contiguous run in order from the
+// front and, when that is done, what is left of the others' runs from their backs. On equal
+// cores each thread keeps its own items (the particles it drifted are the ones whose pairs it
+// sweeps and gathers, so their data stays in its core's cache); when one core is slower
+// (another virtual machine's work on the same physical core: 40 % slower at times here) its
+// thread takes fewer, instead of the step waiting for it, and the items that change hands are
+// the last of its run, the same ones from step to step. Which thread takes an item changes no
+// result: every caller keeps each item's result apart, or takes maxima.
 class SharedItems {
  public:
-  // Thread t's run: items [run_start[t], run_start[t + 1]).
+  // Thread t's run: items [run_start[t], run_start[t + 1]), fewer than 2^31 in all.
   explicit SharedItems(const std::vector<std::int64_t>& run_start)
       : threads_(static_cast<int>(run_start.size()) - 1), runs_(new Run[run_start.size() - 1]) {
-    for (int t = 0; t < threads_; ++t) {
-      runs_[t].next.store(run_start[t], std::memory_order_relaxed);
-      runs_[t].end = run_start[t + 1];
-    }
+    for (int t = 0; t < threads_; ++t)
+      runs_[t].range.store(pack(run_start[t], run_start[t + 1]), std::memory_order_relaxed);
   }
   // Runs shared out as static_share does.
   static SharedItems even(std::int64_t count, int threads) {
@@ -74,21 +74,29 @@ class SharedItems {
     start.back() = count;
     return SharedItems(start);
   }
-  // The next item for thread t (its own, then the next threads' in turn), or -1 when none is left.
+  // The next item for thread t (its own from the front, then the next threads' from the back),
+  // or -1 when none is left.
   std::int64_t next(int t) {
     for (int k = 0; k < threads_; ++k) {
-      Run& r = runs_[(t + k) % threads_];
-      if (r.next.load(std::memory_order_relaxed) >= r.end) continue;
-      const std::int64_t item = r.next.fetch_add(1, std::memory_order_relaxed);
-      if (item < r.end) return item;
+      std::atomic<std::uint64_t>& range = runs_[(t + k) % threads_].range;
+      std::uint64_t now = range.load(std::memory_order_relaxed);
+      for (;;) {
+        const std::uint64_t front = now & 0xffffffffu, back = now >> 32;
+        if (front >= back) break;
+        const std::uint64_t claimed = k == 0 ? now + 1 : now - (std::uint64_t{1} << 32);
+        if (range.compare_exchange_weak(now, claimed, std::memory_order_relaxed))
+          return static_cast<std::int64_t>(k == 0 ? front : back - 1);
+      }
     }
     return -1;
   }
 
  private:
+  static std::uint64_t pack(std::int64_t front, std::int64_t back) {
+    return static_cast<std::uint64_t>(front) | static_cast<std::uint64_t>(back) << 32;
+  }
   struct alignas(64) Run {  // a cache line each: the owner's claims do not disturb the others'
-    std::atomic<std::int64_t> next{0};
-    std::int64_t end = 0;
+    std::atomic<std::uint64_t> range{0};  // front in the low 32 bits, back in the high 32
   };
   int threads_;
   std::unique_ptr<Run[]> runs_;

@@ -110,11 +110,19 @@ TEST(Team, SharedItemsGiveEveryItemOnceAndASlowThreadFewer) {
   EXPECT_EQ(taken[0] + taken[1], count);
   EXPECT_GT(taken[0], count * 3 / 4) << "the fast thread took over the slow one's run";
   EXPECT_EQ(taken_by[0], 0) << "thread 0 starts on its own run";
-  // Alone, a thread takes its own run in order, then the next threads' runs (runs 0-1, 2-3, 4).
+  // Alone, a thread takes its own run in order, then the next threads' runs from their backs
+  // (runs 0-1, 2-3, 4).
   SharedItems alone = SharedItems::even(5, 3);
-  for (std::int64_t expect : {0, 1, 2, 3, 4}) {
-    const std::int64_t got = alone.next(1);
-    EXPECT_EQ(got, expect == 0 ? 2 : expect == 1 ? 3 : expect == 2 ? 4 : expect - 3);
-  }
+  for (std::int64_t expect : {2, 3, 4, 1, 0}) EXPECT_EQ(alone.next(1), expect);
   EXPECT_EQ(alone.next(0), -1);
+  // A thief takes the last items of a run while its owner goes on from the front.
+  SharedItems two = SharedItems::even(6, 2);  // runs 0-2, 3-5
+  EXPECT_EQ(two.next(1), 3);
+  EXPECT_EQ(two.next(0), 0);
+  EXPECT_EQ(two.next(1), 4);
+  EXPECT_EQ(two.next(1), 5);
+  EXPECT_EQ(two.next(1), 2);  // thread 0's last
+  EXPECT_EQ(two.next(0), 1);
+  EXPECT_EQ(two.next(0), -1);
+  EXPECT_EQ(two.next(1), -1);
 }
