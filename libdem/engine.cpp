@@ -295,12 +295,16 @@ void Engine::fire_mix() {
   const double power = sums[0];
   if (power > 0.0) {
     const double scale = sums[2] > 0 ? f.alpha * std::sqrt(sums[1] / sums[2]) : 0.0;
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-    for (std::int64_t a = 0; a < n; ++a) {
-      p.velocity[a] = (1.0 - f.alpha) * p.velocity[a] + scale * (p.force[a] / p.mass[a]);
-      if (spins)
-        p.angular_velocity[a] = (1.0 - f.alpha) * p.angular_velocity[a] + scale * (p.torque[a] / p.inertia[a]);
-    }
+    const int threads = team_threads(n);
+    SharedItems blocks = SharedItems::even((n + pair_block - 1) / pair_block, threads);
+    on_team(threads, [&](int t, int) {
+      for (std::int64_t b; (b = blocks.next(t)) >= 0;)
+        for (std::int64_t a = b * pair_block; a < std::min(n, (b + 1) * pair_block); ++a) {
+          p.velocity[a] = (1.0 - f.alpha) * p.velocity[a] + scale * (p.force[a] / p.mass[a]);
+          if (spins)
+            p.angular_velocity[a] = (1.0 - f.alpha) * p.angular_velocity[a] + scale * (p.torque[a] / p.inertia[a]);
+        }
+    });
     if (++f.downhill_steps > par.delay) {
       f.step_factor = std::min(f.step_factor * par.f_increase, par.max_step_factor);
       f.alpha *= par.f_alpha;

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "libdem/team.hpp"
+
 namespace dem {
 
 // Below this many items a loop runs on one thread: a parallel region costs more than it saves,
@@ -17,16 +19,21 @@ std::array<double, K> fixed_order_sum(std::int64_t n, Term term) {
   constexpr std::int64_t chunk = 2048;
   const std::int64_t n_chunks = (n + chunk - 1) / chunk;
   std::vector<std::array<double, K>> partial(static_cast<std::size_t>(n_chunks));
-#pragma omp parallel for schedule(static) if (n > parallel_threshold)
-  for (std::int64_t c = 0; c < n_chunks; ++c) {
-    std::array<double, K> s{};
-    const std::int64_t end = std::min(n, (c + 1) * chunk);
-    for (std::int64_t a = c * chunk; a < end; ++a) {
-      const std::array<double, K> t = term(a);
-      for (int k = 0; k < K; ++k) s[k] += t[k];
+  // On the engine step's team (team.hpp): a step that ends with this sum (FIRE) then wakes no
+  // sleeping OpenMP worker.
+  const int threads = team_threads(n);
+  SharedItems chunks = SharedItems::even(n_chunks, threads);
+  on_team(threads, [&](int t, int) {
+    for (std::int64_t c; (c = chunks.next(t)) >= 0;) {
+      std::array<double, K> s{};
+      const std::int64_t end = std::min(n, (c + 1) * chunk);
+      for (std::int64_t a = c * chunk; a < end; ++a) {
+        const std::array<double, K> term_a = term(a);
+        for (int k = 0; k < K; ++k) s[k] += term_a[k];
+      }
+      partial[static_cast<std::size_t>(c)] = s;
     }
-    partial[static_cast<std::size_t>(c)] = s;
-  }
+  });
   std::array<double, K> total{};
   for (const auto& s : partial)
     for (int k = 0; k < K; ++k) total[k] += s[k];
