@@ -242,10 +242,11 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) 
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) in.H_inv[3 * a + b] = H_inv(a, b), in.H[3 * a + b] = H(a, b);
     const auto drift = force_kernel() == ForceKernel::avx512 ? sweep::drift_avx512 : sweep::drift_scalar;
-    // Blocks of particles shared out as schedule(static) would (team.hpp), maxima per thread.
+    // Blocks of particles shared out as the force routine shares them (thread_blocks), maxima
+    // per thread.
     const int threads = team_threads(n);
     std::vector<sweep::DriftResult> most(static_cast<std::size_t>(threads));
-    SharedItems blocks = SharedItems::even((n + pair_block - 1) / pair_block, threads);
+    SharedItems blocks(thread_blocks(state_, threads));
     on_team(threads, [&](int t, int) {
       sweep::DriftResult m{0.0, 0.0};
       for (std::int64_t block; (block = blocks.next(t)) >= 0;) {

@@ -188,6 +188,16 @@ std::vector<std::int64_t> chunk_bounds(const State& state) {
   return bounds;
 }
 
+// Thread t's run of chunks (of blocks: chunk c holds block c's pairs) starts at run[t]: the
+// first chunk at or after pair pairs * t / threads, so that each run has about equal pairs.
+std::vector<std::int64_t> runs_of_equal_pairs(const std::vector<std::int64_t>& bounds, int threads) {
+  const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1, pairs = bounds.back();
+  std::vector<std::int64_t> run(static_cast<std::size_t>(threads) + 1, n_chunks);
+  for (int t = 0; t < threads; ++t)
+    run[static_cast<std::size_t>(t)] = std::lower_bound(bounds.begin(), bounds.end() - 1, pairs * t / threads) - bounds.begin();
+  return run;
+}
+
 // The Love–Weber virial summed exactly as the sweep sums it (pair_kernel.hpp, Virial): per
 // chunk, eight interleaved partial sums over the range's whole octets, added in lane order, then
 // the remaining pairs one after the other; the chunks in order. contact_stress() uses it, so a
@@ -257,12 +267,7 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   // higher indices more often, the periodic images among them). A thread done with its run takes
   // what is left of the other's (SharedItems). Which thread sweeps a chunk changes no result:
   // each chunk's sums are its own.
-  std::vector<std::int64_t> run_start(static_cast<std::size_t>(team) + 1, n_chunks);
-  for (int t = 0; t < team; ++t) {  // the first chunk at or after pair pairs * t / team
-    const std::int64_t pairs = bounds.back();
-    run_start[static_cast<std::size_t>(t)] = std::lower_bound(bounds.begin(), bounds.end() - 1, pairs * t / team) - bounds.begin();
-  }
-  SharedItems chunks(run_start);
+  SharedItems chunks(runs_of_equal_pairs(bounds, team));
   on_team(team, [&](int t, int) {
     for (std::int64_t c; (c = chunks.next(t)) >= 0;) {
       sweep::ChunkResult r;
@@ -361,7 +366,7 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
                                Friction ? workspace.skin_active.data() : nullptr};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
     const int threads = team_threads(n);
-    SharedItems blocks = SharedItems::even((n + block - 1) / block, threads);
+    SharedItems blocks(thread_blocks(state, threads));
     on_team(threads, [&](int t, int) {
       for (std::int64_t b; (b = blocks.next(t)) >= 0;) sweep::gather_avx2(g, b * block, std::min(n, (b + 1) * block), Friction);
     });
@@ -417,6 +422,10 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
 }
 
 }  // namespace
+
+std::vector<std::int64_t> thread_blocks(const State& state, int threads) {
+  return runs_of_equal_pairs(chunk_bounds(state), threads);
+}
 
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
                              State& state) {

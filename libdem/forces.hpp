@@ -117,6 +117,12 @@ const char* force_kernel_name(ForceKernel k);
 ForceKernel force_kernel();
 void select_force_kernel(ForceKernel k);  // throws std::runtime_error if the CPU lacks it
 
+// How the force routine's loops share the blocks of pair_block particles among `threads`
+// threads (those in the pair list of `state`): thread t's run is blocks [run[t], run[t + 1]),
+// with about equal numbers of pairs. The engine's drift shares them so too, so that each
+// thread moves the particles whose pairs it sweeps and whose sums it gathers.
+std::vector<std::int64_t> thread_blocks(const State& state, int threads);
+
 // Love–Weber stress of the last evaluation, summed exactly as evaluate_forces sums it.
 Mat3 contact_stress(const State& state);
 
