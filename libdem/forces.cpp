@@ -291,9 +291,6 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   return {kn_max, kt_max, -0.5 * (virial + virial.transpose()) / state.cell.volume(), skipped};
 }
 
-// Pass 2, fixed-order gather: each particle sums its own pairs in adjacency order, so bitwise
-// the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
-// zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
 // The entries of each group of four particles in lockstep order (sweep::GatherInput::schedule):
 // of each particle, those `keep` accepts, in adjacency order, a particle's missing ones padded
 // with `padding`.
@@ -340,6 +337,9 @@ void ensure_schedule(const State& state, const std::vector<ForceWorkspace::PairR
   w.schedule_of = list_key(state);
 }
 
+// Pass 2, fixed-order gather: each particle sums its own pairs in adjacency order, so bitwise
+// the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
+// zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
 template <bool Friction>
 void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records, const double* kick_factor,
             ForceWorkspace& workspace) {

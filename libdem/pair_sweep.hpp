@@ -135,7 +135,7 @@ struct GatherInput {
   // The same for the entries of the core pairs alone (those whose record was not zeros when the
   // schedule was made), used for a group whose skin_active flag (Input::skin_active) is not set:
   // its skin pairs' records are still zeros, and leaving zeros out of a sum changes no bit (the
-  // sums start at +0 and are never -0). About a third of the entries of a dense packing.
+  // sums start at +0 and are never -0). The skin is about a third of a dense packing's entries.
   const std::int32_t* core_schedule_offset;
   const std::int32_t* core_schedule;
   const std::uint8_t* skin_active;

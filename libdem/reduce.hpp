@@ -19,8 +19,8 @@ std::array<double, K> fixed_order_sum(std::int64_t n, Term term) {
   constexpr std::int64_t chunk = 2048;
   const std::int64_t n_chunks = (n + chunk - 1) / chunk;
   std::vector<std::array<double, K>> partial(static_cast<std::size_t>(n_chunks));
-  // On the engine step's team (team.hpp): a step that ends with this sum (FIRE) then wakes no
-  // sleeping OpenMP worker.
+  // On the engine step's team (team.hpp; `term` must not throw): a step that ends with this sum
+  // (FIRE) then wakes no sleeping OpenMP worker.
   const int threads = team_threads(n);
   SharedItems chunks = SharedItems::even(n_chunks, threads);
   on_team(threads, [&](int t, int) {
