@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include <pthread.h>
+
 #if defined(__linux__)
 #include <linux/futex.h>
 #include <sys/syscall.h>
@@ -91,9 +93,20 @@ struct WaitWord {
 #endif
 };
 
+// Set in the child of a fork: the workers are threads of the parent, so the child runs every
+// share itself (a caller that forks and then steps an engine without exec would otherwise wait
+// forever for workers it does not have).
+std::atomic<bool> forked_child{false};
+void after_fork_in_child() { forked_child.store(true, std::memory_order_relaxed); }
+
 class Team {
  public:
   ~Team() {
+    if (forked_child.load(std::memory_order_relaxed)) {
+      // The handles name the parent's threads: never joined here, their memory left as it is.
+      new std::vector<std::thread>(std::move(workers_));
+      return;
+    }
     stop_.store(true, std::memory_order_relaxed);
     post(0);
     for (std::thread& w : workers_) w.join();
@@ -101,6 +114,8 @@ class Team {
 
   // Caller holds mutex_.
   void run(int threads, void (*body)(void*, int, int), void* context) {
+    static const int fork_handler = pthread_atfork(nullptr, nullptr, after_fork_in_child);
+    (void)fork_handler;
     while (static_cast<int>(workers_.size()) < threads - 1) {
       const int index = static_cast<int>(workers_.size()) + 1;
       workers_.emplace_back([this, index, seen = job_.value.load(std::memory_order_relaxed)] { work(index, seen); });
@@ -169,7 +184,7 @@ int team_threads(std::int64_t items) {
 void run_on_team(int threads, void (*body)(void*, int, int), void* context) {
   Team& t = team();
   std::unique_lock lock(t.mutex_, std::try_to_lock);
-  if (threads <= 1 || !lock.owns_lock()) {
+  if (threads <= 1 || forked_child.load(std::memory_order_relaxed) || !lock.owns_lock()) {
     for (int i = 0; i < threads; ++i) body(context, i, threads);
     return;
   }

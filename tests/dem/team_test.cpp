@@ -9,6 +9,9 @@
 #include <thread>
 #include <vector>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "libdem/team.hpp"
 
 using namespace dem;
@@ -125,4 +128,27 @@ TEST(Team, SharedItemsGiveEveryItemOnceAndASlowThreadFewer) {
   EXPECT_EQ(two.next(0), 1);
   EXPECT_EQ(two.next(0), -1);
   EXPECT_EQ(two.next(1), -1);
+}
+
+TEST(Team, AForkedChildRunsEveryShareItself) {
+  std::atomic<int> sum{0};
+  on_team(2, [&](int t, int) { sum.fetch_add(t + 1); });  // the workers exist in the parent
+  ASSERT_EQ(sum.load(), 3);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    // The child has no workers: both shares on this thread, or a hang (the parent's timeout).
+    alarm(20);
+    const std::thread::id self = std::this_thread::get_id();
+    int ran = 0, elsewhere = 0;
+    on_team(2, [&](int, int) {
+      ++ran;
+      if (std::this_thread::get_id() != self) ++elsewhere;
+    });
+    _exit(ran == 2 && elsewhere == 0 ? 0 : 1);
+  }
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "the child hung or crashed (signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << ")";
+  EXPECT_EQ(WEXITSTATUS(status), 0);
 }
