@@ -40,7 +40,7 @@ constexpr auto spin_limit = std::chrono::microseconds(50);
 // longer than an item means a worker lost its core. Every wait then sleeps at once for a while,
 // and spinning is tried again after. Measured beside one busy process (2 threads, 10,000
 // spheres): 1.03-1.1x the time of never spinning, against 1.2x without this rule; on a quiet
-// machine 16-20 % faster than never spinning.
+// machine 11-19 % faster than OpenMP's passive wait.
 constexpr auto descheduled_wait = std::chrono::microseconds(300);
 constexpr auto sleep_at_once_for = std::chrono::milliseconds(100);
 
@@ -135,14 +135,14 @@ class Team {
   std::mutex mutex_;
 
  private:
-  // The job word: a counter in the high 24 bits (a new value per job), the job's thread count
-  // in the low 8, read together so a worker that does not take part never reads the job's
-  // other fields (which the next job may be writing).
   Clock::duration spin() const {
     const Clock::rep now = Clock::now().time_since_epoch().count();
     return now < sleep_at_once_until_.load(std::memory_order_relaxed) ? Clock::duration::zero() : Clock::duration(spin_limit);
   }
 
+  // The job word: a counter in the high 24 bits (a new value per job), the job's thread count
+  // in the low 8, read together so a worker that does not take part never reads the job's
+  // other fields (which the next job may be writing).
   void post(int threads) {
     const std::uint32_t next = ((job_.value.load(std::memory_order_relaxed) >> 8) + 1) << 8 | static_cast<std::uint32_t>(threads);
     job_.value.store(next);
