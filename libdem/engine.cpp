@@ -243,22 +243,22 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) 
       for (int b = 0; b < 3; ++b) in.H_inv[3 * a + b] = H_inv(a, b), in.H[3 * a + b] = H(a, b);
     const auto drift = force_kernel() == ForceKernel::avx512 ? sweep::drift_avx512 : sweep::drift_scalar;
     // Blocks of particles shared out as the force routine shares them (thread_blocks), maxima
-    // per thread.
+    // per thread (a cache line each).
     const int threads = team_threads(n);
-    std::vector<sweep::DriftResult> most(static_cast<std::size_t>(threads));
-    SharedItems blocks(thread_blocks(state_, threads));
-    on_team(threads, [&](int t, int) {
-      sweep::DriftResult m{0.0, 0.0};
-      for (std::int64_t block; (block = blocks.next(t)) >= 0;) {
-        const std::int64_t b = block * pair_block;
-        const sweep::DriftResult r = drift(in, b, std::min(n, b + pair_block));
-        m.moved2 = std::max(m.moved2, r.moved2);
-        m.speed2 = std::max(m.speed2, r.speed2);
-      }
-      most[static_cast<std::size_t>(t)] = m;
+    struct alignas(64) Most {
+      sweep::DriftResult r;
+    };
+    std::vector<Most> most(static_cast<std::size_t>(threads));
+    SharedItems blocks(thread_blocks(state_, workspace_, threads));
+    for_each_item(threads, blocks, [&](std::int64_t block, int t) {
+      const std::int64_t b = block * pair_block;
+      const sweep::DriftResult r = drift(in, b, std::min(n, b + pair_block));
+      sweep::DriftResult& m = most[static_cast<std::size_t>(t)].r;
+      m.moved2 = std::max(m.moved2, r.moved2);
+      m.speed2 = std::max(m.speed2, r.speed2);
     });
     max_speed2 = 0;
-    for (const sweep::DriftResult& m : most) {
+    for (const auto& [m] : most) {
       max_disp2 = std::max(max_disp2, m.moved2);
       max_speed2 = std::max(max_speed2, m.speed2);
     }
@@ -298,13 +298,12 @@ void Engine::fire_mix() {
     const double scale = sums[2] > 0 ? f.alpha * std::sqrt(sums[1] / sums[2]) : 0.0;
     const int threads = team_threads(n);
     SharedItems blocks = SharedItems::even((n + pair_block - 1) / pair_block, threads);
-    on_team(threads, [&](int t, int) {
-      for (std::int64_t b; (b = blocks.next(t)) >= 0;)
-        for (std::int64_t a = b * pair_block; a < std::min(n, (b + 1) * pair_block); ++a) {
-          p.velocity[a] = (1.0 - f.alpha) * p.velocity[a] + scale * (p.force[a] / p.mass[a]);
-          if (spins)
-            p.angular_velocity[a] = (1.0 - f.alpha) * p.angular_velocity[a] + scale * (p.torque[a] / p.inertia[a]);
-        }
+    for_each_item(threads, blocks, [&](std::int64_t b, int) {
+      for (std::int64_t a = b * pair_block; a < std::min(n, (b + 1) * pair_block); ++a) {
+        p.velocity[a] = (1.0 - f.alpha) * p.velocity[a] + scale * (p.force[a] / p.mass[a]);
+        if (spins)
+          p.angular_velocity[a] = (1.0 - f.alpha) * p.angular_velocity[a] + scale * (p.torque[a] / p.inertia[a]);
+      }
     });
     if (++f.downhill_steps > par.delay) {
       f.step_factor = std::min(f.step_factor * par.f_increase, par.max_step_factor);

@@ -252,10 +252,11 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   // Without friction the cell's motion does not enter (no tangential slip).
   const bool cell_moves = friction && cell_increment != Mat3::Zero();
   const std::int64_t n = static_cast<std::int64_t>(state.particles.size());
-  const std::vector<std::int64_t> bounds = chunk_bounds(state);
+  const int team = team_threads(n);
+  SharedItems chunks(thread_blocks(state, workspace, team));  // chunk c: the pairs of block c
+  const std::vector<std::int64_t>& bounds = workspace.partition.bounds;
   const std::int64_t n_chunks = static_cast<std::int64_t>(bounds.size()) - 1;
   std::vector<Mat3> partial(static_cast<std::size_t>(n_chunks), Mat3::Zero());
-  const int team = team_threads(n);
   struct Most {  // per thread, apart from the others' (a cache line each)
     alignas(64) double kn_max = 0, kt_max = 0;
     std::int64_t skipped = 0;
@@ -267,17 +268,14 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
   // higher indices more often, the periodic images among them). A thread done with its run takes
   // what is left of the other's (SharedItems). Which thread sweeps a chunk changes no result:
   // each chunk's sums are its own.
-  SharedItems chunks(runs_of_equal_pairs(bounds, team));
-  on_team(team, [&](int t, int) {
-    for (std::int64_t c; (c = chunks.next(t)) >= 0;) {
-      sweep::ChunkResult r;
-      kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
-      for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
-      Most& m = most[static_cast<std::size_t>(t)];
-      m.kn_max = std::max(m.kn_max, r.max_normal_stiffness);
-      m.kt_max = std::max(m.kt_max, r.max_tangential_stiffness);
-      m.skipped += r.skipped_packs;
-    }
+  for_each_item(team, chunks, [&](std::int64_t c, int t) {
+    sweep::ChunkResult r;
+    kernel(in, bounds[static_cast<std::size_t>(c)], bounds[static_cast<std::size_t>(c) + 1], friction, cell_moves, r);
+    for (int e = 0; e < 9; ++e) partial[static_cast<std::size_t>(c)](e / 3, e % 3) = r.virial[e];
+    Most& m = most[static_cast<std::size_t>(t)];
+    m.kn_max = std::max(m.kn_max, r.max_normal_stiffness);
+    m.kt_max = std::max(m.kt_max, r.max_tangential_stiffness);
+    m.skipped += r.skipped_packs;
   });
   double kn_max = 0, kt_max = 0;
   std::int64_t skipped = 0;
@@ -366,9 +364,9 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
                                Friction ? workspace.skin_active.data() : nullptr};
     constexpr std::int64_t block = pair_block;  // the sweep's chunks: the same particles per thread
     const int threads = team_threads(n);
-    SharedItems blocks(thread_blocks(state, threads));
-    on_team(threads, [&](int t, int) {
-      for (std::int64_t b; (b = blocks.next(t)) >= 0;) sweep::gather_avx2(g, b * block, std::min(n, (b + 1) * block), Friction);
+    SharedItems blocks(thread_blocks(state, workspace, threads));
+    for_each_item(threads, blocks, [&](std::int64_t b, int) {
+      sweep::gather_avx2(g, b * block, std::min(n, (b + 1) * block), Friction);
     });
     return;
   }
@@ -423,8 +421,16 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
 
 }  // namespace
 
-std::vector<std::int64_t> thread_blocks(const State& state, int threads) {
-  return runs_of_equal_pairs(chunk_bounds(state), threads);
+const std::vector<std::int64_t>& thread_blocks(const State& state, ForceWorkspace& workspace, int threads) {
+  ForceWorkspace::Partition& p = workspace.partition;
+  const ForceWorkspace::ListKey key = list_key(state);
+  if (p.threads != threads || !(p.of == key)) {
+    if (!(p.of == key) || p.threads == 0) p.bounds = chunk_bounds(state);
+    p.runs = runs_of_equal_pairs(p.bounds, threads);
+    p.of = key;
+    p.threads = threads;
+  }
+  return p.runs;
 }
 
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,

@@ -64,12 +64,21 @@ struct ForceWorkspace {
     std::size_t pairs = 0, entries = 0, particles = 0;
     bool operator==(const ListKey&) const = default;
   } schedule_of;
+  // The sweep's chunk bounds for the list (one chunk per block of particles) and the threads'
+  // runs of blocks (thread_blocks), kept while the list stands as the schedule is: the drift,
+  // the sweep and the gather of a step all use them.
+  struct Partition {
+    ListKey of;
+    int threads = 0;  // 0: not made
+    std::vector<std::int64_t> bounds, runs;
+  } partition;
 
   // For a caller that changes the pair list or moves particles behind the routine's back: what
   // is kept from one evaluation to the next for this list and these positions is dropped.
   void forget_pairs() {
     idle.clear();
     schedule_offset.clear();
+    partition.threads = 0;
   }
 };
 
@@ -120,8 +129,9 @@ void select_force_kernel(ForceKernel k);  // throws std::runtime_error if the CP
 // How the force routine's loops share the blocks of pair_block particles among `threads`
 // threads (those in the pair list of `state`): thread t's run is blocks [run[t], run[t + 1]),
 // with about equal numbers of pairs. The engine's drift shares them so too, so that each
-// thread moves the particles whose pairs it sweeps and whose sums it gathers.
-std::vector<std::int64_t> thread_blocks(const State& state, int threads);
+// thread moves the particles whose pairs it sweeps and whose sums it gathers. Kept in the
+// workspace while the list stands (ForceWorkspace::partition).
+const std::vector<std::int64_t>& thread_blocks(const State& state, ForceWorkspace& workspace, int threads);
 
 // Love–Weber stress of the last evaluation, summed exactly as evaluate_forces sums it.
 Mat3 contact_stress(const State& state);

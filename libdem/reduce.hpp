@@ -23,16 +23,14 @@ std::array<double, K> fixed_order_sum(std::int64_t n, Term term) {
   // (FIRE) then wakes no sleeping OpenMP worker.
   const int threads = team_threads(n);
   SharedItems chunks = SharedItems::even(n_chunks, threads);
-  on_team(threads, [&](int t, int) {
-    for (std::int64_t c; (c = chunks.next(t)) >= 0;) {
-      std::array<double, K> s{};
-      const std::int64_t end = std::min(n, (c + 1) * chunk);
-      for (std::int64_t a = c * chunk; a < end; ++a) {
-        const std::array<double, K> term_a = term(a);
-        for (int k = 0; k < K; ++k) s[k] += term_a[k];
-      }
-      partial[static_cast<std::size_t>(c)] = s;
+  for_each_item(threads, chunks, [&](std::int64_t c, int) {
+    std::array<double, K> s{};
+    const std::int64_t end = std::min(n, (c + 1) * chunk);
+    for (std::int64_t a = c * chunk; a < end; ++a) {
+      const std::array<double, K> term_a = term(a);
+      for (int k = 0; k < K; ++k) s[k] += term_a[k];
     }
+    partial[static_cast<std::size_t>(c)] = s;
   });
   std::array<double, K> total{};
   for (const auto& s : partial)

@@ -102,4 +102,13 @@ class SharedItems {
   std::unique_ptr<Run[]> runs_;
 };
 
+// The shared-out loop every caller writes: body(item, t) for each item of `items`, on the
+// `threads` threads of the team (t the thread that took the item). The body must not throw.
+template <class Body>
+void for_each_item(int threads, SharedItems& items, Body&& body) {
+  on_team(threads, [&](int t, int) {
+    for (std::int64_t item; (item = items.next(t)) >= 0;) body(item, t);
+  });
+}
+
 }  // namespace dem

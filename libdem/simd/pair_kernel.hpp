@@ -203,6 +203,12 @@ inline void store_pair_forces(const Input& in, const Constants<P>& c, std::int64
   P::store(in.distance + k, g.r);
 }
 
+// The idle-pack entry of the pack of W pairs from pair k (Input::idle).
+template <class P>
+inline IdlePack& idle_entry(const Input& in, std::int64_t k) {
+  return in.idle[static_cast<std::uint64_t>(k) / P::W];
+}
+
 // Of pairs k .. k + count - 1 (count <= 8), those touching (bit l of `touching`) and in the
 // gather's skin (byte l of `skin`): the groups of both their particles flagged (Input::skin).
 // Threads may flag the same group at once: relaxed atomic stores of the same 1.
@@ -226,7 +232,7 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     // (in.gap_budget: the engine's bound on any gap's change): still idle, its record still the
     // zeros it stored, its virial terms zeros (adding +0 leaves a sum that is never -0 as it is).
     if (in.idle) {
-      const IdlePack& idle = in.idle[static_cast<std::uint64_t>(k) / P::W];
+      const IdlePack& idle = idle_entry<P>(in, k);
       if (in.gap_budget - idle.stamp < idle.gap) {
         ++sums.skipped;
         return;
@@ -252,7 +258,7 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
         P::to_array(c.zero - g.overlap, gap);
         double smallest = gap[0];
         for (int l = 1; l < P::W; ++l) smallest = gap[l] < smallest ? gap[l] : smallest;
-        in.idle[static_cast<std::uint64_t>(k) / P::W] = {smallest, in.gap_budget};
+        idle_entry<P>(in, k) = {smallest, in.gap_budget};
       }
       if (in.force) {
         g.n = none;
@@ -268,7 +274,7 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   V3<P> F = scaled(g.f_N, n);
   if constexpr (Friction && !Tail) {
     if (in.idle) {  // not idle: evaluated next time (stored only when it changes: no dirty line)
-      double& gap = in.idle[static_cast<std::uint64_t>(k) / P::W].gap;
+      double& gap = idle_entry<P>(in, k).gap;
       if (gap != -1.0) gap = -1.0;
     }
   }
