@@ -10,6 +10,7 @@ add_library(dem
   observables.cpp
   engine.cpp
   team.cpp
+  cpu_use.cpp
   drift_scalar.cpp
   drift_avx512.cpp
   servo.cpp

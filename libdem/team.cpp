@@ -20,6 +20,7 @@
 #include <climits>
 #endif
 
+#include "libdem/cpu_use.hpp"
 #include "libdem/reduce.hpp"
 
 namespace dem {
@@ -37,12 +38,18 @@ constexpr auto spin_limit = std::chrono::microseconds(50);
 // that wakes from sleep preempt a running one at once, but a spinning thread queues for its time
 // slice like any other. The team notices it where no other cause is possible: the caller waits
 // for the workers' shares, which end within one item of each other (SharedItems), so a wait far
-// longer than an item means a worker lost its core. Every wait then sleeps at once for a while,
-// and spinning is tried again after. Measured beside one busy process (2 threads, 10,000
-// spheres): 1.03-1.1x the time of never spinning, against 1.2x without this rule; on a quiet
-// machine 11-19 % faster than OpenMP's passive wait.
+// longer than an item means a worker lost its core. If the process had lately much less CPU
+// time than its threads had wall time (another process on our cores), every wait then sleeps at
+// once for a while, and spinning is tried again after. Measured beside one busy process (2
+// threads, 10,000 spheres): 1.03-1.1x the time of never spinning, against 1.2x without this
+// rule; on a quiet machine 11-19 % faster than OpenMP's passive wait. A worker also loses its core
+// when the hypervisor pauses our virtual CPU for another machine's work (a few times a second
+// here, CPU use still ~97 %): sleeping gives nothing to anyone then, and costs a wake (10-50 us)
+// at every loop for the while, 1-3 % of a 2-thread run here; so that case keeps spinning.
 constexpr auto descheduled_wait = std::chrono::microseconds(300);
 constexpr auto sleep_at_once_for = std::chrono::milliseconds(100);
+constexpr double busy_cpu_use = 0.8;  // below it, other work shares our cores
+
 
 inline void relax() {
 #if defined(__x86_64__) || defined(__i386__)
@@ -128,8 +135,9 @@ class Team {
     const auto done = Clock::now();
     for (std::uint32_t left; (left = remaining_.value.load(std::memory_order_acquire)) != 0;) remaining_.wait_change(left, spin());
     const auto now = Clock::now();
-    if (now - done > descheduled_wait)
+    if (now - done > descheduled_wait && cpu_use_.share(now, threads) < busy_cpu_use)
       sleep_at_once_until_.store((now + sleep_at_once_for).time_since_epoch().count(), std::memory_order_relaxed);
+    cpu_use_.sample(now);
   }
 
   std::mutex mutex_;
@@ -167,6 +175,7 @@ class Team {
   void (*body_)(void*, int, int) = nullptr;
   void* context_ = nullptr;
   std::atomic<Clock::rep> sleep_at_once_until_{0};  // Clock time: before it, no thread spins
+  RecentCpuUse cpu_use_;  // the caller's (it holds mutex_)
 };
 
 Team& team() {

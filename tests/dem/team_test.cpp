@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "libdem/cpu_use.hpp"
 #include "libdem/team.hpp"
 
 using namespace dem;
@@ -151,4 +152,23 @@ TEST(Team, AForkedChildRunsEveryShareItself) {
   ASSERT_EQ(waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status)) << "the child hung or crashed (signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << ")";
   EXPECT_EQ(WEXITSTATUS(status), 0);
+}
+
+TEST(Team, RecentCpuUseSeesAnIdleProcessAndABusyOne) {
+  // What decides whether a long wait puts the team to sleep (team.cpp): the process's CPU time
+  // over its threads' wall time in the last 10-20 ms.
+  using Clock = RecentCpuUse::Clock;
+  using namespace std::chrono_literals;
+  RecentCpuUse use;
+  EXPECT_LT(use.share(Clock::now(), 1), 0.5);  // no window yet: counted as busy elsewhere
+  use.sample(Clock::now());
+  for (const auto end = Clock::now() + 40ms; Clock::now() < end;) {
+  }
+  use.sample(Clock::now());  // the window: the 40 ms of one thread spinning
+  const double busy = use.share(Clock::now(), 1);
+  EXPECT_GT(busy, 0.3);  // (loose: other tests may share the cores)
+  EXPECT_LE(use.share(Clock::now(), 2), 0.5 * busy + 0.05);  // one core of two
+  std::this_thread::sleep_for(40ms);
+  use.sample(Clock::now());  // the window: the 40 ms asleep
+  EXPECT_LT(use.share(Clock::now(), 1), 0.2);
 }
