@@ -290,11 +290,13 @@ ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, doub
 }
 
 // The entries of each group of four particles in lockstep order (sweep::GatherInput::schedule):
-// of each particle, those `keep` accepts, in adjacency order, a particle's missing ones padded
-// with `padding`.
+// of each particle, those `keep` accepts (an adjacency entry: pair * 2 + 1 if `second`), in
+// adjacency order, as sweep::scheduled_entry, a particle's missing ones padded with the zero
+// record (pair list.size()) as a `first`.
 template <class Keep>
-void lockstep(const PairList& list, std::size_t n, std::int32_t padding, Keep keep, std::vector<std::int32_t>& offset,
+void lockstep(const PairList& list, std::size_t n, Keep keep, std::vector<std::int32_t>& offset,
               std::vector<std::int32_t>& schedule) {
+  const std::int32_t padding = sweep::scheduled_entry(static_cast<std::int64_t>(list.size()), true);
   const std::size_t groups = n / 4;
   offset.assign(groups + 1, 0);
   schedule.clear();
@@ -305,7 +307,7 @@ void lockstep(const PairList& list, std::size_t n, std::int32_t padding, Keep ke
       kept[q].clear();
       for (std::int32_t at = list.adjacency_offset[4 * g + q]; at < list.adjacency_offset[4 * g + q + 1]; ++at) {
         const std::int32_t entry = list.adjacency[static_cast<std::size_t>(at)];
-        if (keep(entry)) kept[q].push_back(entry);
+        if (keep(entry)) kept[q].push_back(sweep::scheduled_entry(entry >> 1, (entry & 1) == 0));
       }
       longest = std::max(longest, kept[q].size());
     }
@@ -322,14 +324,15 @@ void ensure_schedule(const State& state, const std::vector<ForceWorkspace::PairR
   if (schedule_made(state, w)) return;
   const PairList& list = state.pairs;
   const std::size_t n = state.particles.size();
-  const std::int32_t padding = static_cast<std::int32_t>(2 * list.size());  // the zero record, `first` side
-  lockstep(list, n, padding, [](std::int32_t) { return true; }, w.schedule_offset, w.schedule);
+  if (static_cast<std::int64_t>(list.size()) >= sweep::max_scheduled_pairs)
+    throw std::length_error("evaluate_forces: " + std::to_string(list.size()) + " pairs, more than the gather's schedule holds (2^28)");
+  lockstep(list, n, [](std::int32_t) { return true; }, w.schedule_offset, w.schedule);
   w.skin.assign(list.size(), 0);
   for (std::size_t k = 0; k < list.size(); ++k) {
     const double* r = records[k].v;  // F, n x F
     w.skin[k] = r[0] == 0.0 && r[1] == 0.0 && r[2] == 0.0 && r[3] == 0.0 && r[4] == 0.0 && r[5] == 0.0;
   }
-  lockstep(list, n, padding, [&](std::int32_t entry) { return !w.skin[static_cast<std::size_t>(entry >> 1)]; },
+  lockstep(list, n, [&](std::int32_t entry) { return !w.skin[static_cast<std::size_t>(entry >> 1)]; },
            w.core_schedule_offset, w.core_schedule);
   w.skin_active.assign(n / 4 + 1, 0);
   w.schedule_of = list_key(state);

@@ -133,6 +133,7 @@ void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
 // begin a multiple of 4.
 void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end) {
   const __m256d half = _mm256_set1_pd(0.5);
+  const __m256d sign = _mm256_set1_pd(-0.0);
   const double* const record = g.record;
   std::int64_t i = begin;
   for (; i + 4 <= end; i += 4) {
@@ -149,10 +150,12 @@ void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end
     const std::int32_t* const stop = schedule + offset[i / 4 + 1];
     for (; entry < stop; entry += 4)
       for (int q = 0; q < 4; ++q) {
-        // F acts on `second`, -F on `first`: the sign bits flipped by the entry's low bit.
-        const long long first_side = static_cast<long long>(~entry[q] & 1) << 63;
-        const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
-        const double* r = record + 8 * static_cast<std::int64_t>(entry[q] >> 1);
+        // F acts on `second`, -F on `first`: the sign bits flipped by the entry's bit 31, which
+        // the entry's broadcast puts in every 64-bit lane's sign bit (scheduled_entry).
+        // (The broadcast as a float load: one load, no shuffle.)
+        const __m256 bits = _mm256_broadcast_ss(reinterpret_cast<const float*>(entry + q));
+        const __m256d flip = _mm256_and_pd(_mm256_castps_pd(bits), sign);
+        const double* r = record + (static_cast<std::uint32_t>(entry[q]) & 0x7fffffffu);
         f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_loadu_pd(r), flip));
         const __m256d arm = _mm256_sub_pd(R[q], _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
         t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));

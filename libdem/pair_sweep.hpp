@@ -129,7 +129,10 @@ struct GatherInput {
   // lockstep's order, entry s of particle q at schedule[schedule_offset[i / 4] + 4 s + q], a
   // particle's missing entries padded with pair index `record`'s last (a zero record): the
   // gather then reads its entries in a row with no test per entry (ForceWorkspace::schedule).
-  // Required with friction; without, the adjacency is read directly.
+  // Each entry is scheduled_entry(pair, first): the pair's record offset in doubles (8 pair),
+  // and bit 31 set when the particle is the pair's `first` (its force is -F): bit 31 is then the
+  // sign bit of the entry's 64-bit broadcast, the flip the gather applies to F, and the offset
+  // needs only a mask. Required with friction; without, the adjacency is read directly.
   const std::int32_t* schedule_offset;
   const std::int32_t* schedule;
   // The same for the entries of the core pairs alone (those whose record was not zeros when the
@@ -140,6 +143,13 @@ struct GatherInput {
   const std::int32_t* core_schedule;
   const std::uint8_t* skin_active;
 };
+
+// A schedule entry (GatherInput::schedule) of `pair` for its `first` particle or its `second`;
+// pairs below max_scheduled_pairs.
+inline constexpr std::int64_t max_scheduled_pairs = std::int64_t{1} << 28;
+inline std::int32_t scheduled_entry(std::int64_t pair, bool first) {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(pair) << 3 | (first ? 0x80000000u : 0u));
+}
 
 // Particles [begin, end), begin a multiple of 4 with friction (a schedule group's first).
 void gather_avx2(const GatherInput&, std::int64_t begin, std::int64_t end, bool friction);
