@@ -381,11 +381,11 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
       // F acts on `second`, -F on `first` (f + (-F) is bitwise f - F).
       const double sign = (adjacency[e] & 1) ? 1.0 : -1.0;
       if constexpr (Friction) {
-        const double* r = record + 8 * k;  // F, n x F, delta (ForceWorkspace)
+        const double* r = record + 8 * k;  // F, n x F, delta / 2 (ForceWorkspace)
         f += sign * Vec3(r[0], r[1], r[2]);
         // Torque about the centre: contact point at +arm n from `first`, -arm n from
         // `second`; both give -arm n x F.
-        const double arm = radius[i] - 0.5 * r[6];
+        const double arm = radius[i] - r[6];
         t -= arm * Vec3(r[3], r[4], r[5]);
       } else {
         f += sign * pair_force[k];

@@ -29,7 +29,6 @@ void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
   // Lanes x, y, z of a Vec3: never reads the 4th double, which may be past the array's end.
   // (Made here, not as a global: a global's initialiser would run AVX code on any CPU.)
   const __m256i xyz = _mm256_setr_epi64x(-1, -1, -1, 0);
-  const __m256d half = _mm256_set1_pd(0.5);
   for (std::int64_t i = begin; i < end; ++i) {
     __m256d f = _mm256_setzero_pd(), t = _mm256_setzero_pd();
     const __m256d R = _mm256_set1_pd(g.radius[i]);
@@ -40,9 +39,9 @@ void gather_range(const GatherInput& g, std::int64_t begin, std::int64_t end) {
       const long long first_side = static_cast<long long>(~g.adjacency[e] & 1) << 63;
       const __m256d flip = _mm256_castsi256_pd(_mm256_set1_epi64x(first_side));
       if constexpr (Friction) {
-        const double* r = g.record + 8 * k;  // F (0..2), n x F (3..5), delta (6)
+        const double* r = g.record + 8 * k;  // F (0..2), n x F (3..5), delta / 2 (6)
         f = _mm256_add_pd(f, _mm256_xor_pd(_mm256_loadu_pd(r), flip));
-        const __m256d arm = _mm256_sub_pd(R, _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
+        const __m256d arm = _mm256_sub_pd(R, _mm256_broadcast_sd(r + 6));
         t = _mm256_sub_pd(t, _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
       } else {
         f = _mm256_add_pd(f, _mm256_xor_pd(_mm256_maskload_pd(g.pair_force + 3 * k, xyz), flip));
@@ -132,7 +131,6 @@ void gather_range4(const GatherInput& g, std::int64_t begin, std::int64_t end) {
 // sums unchanged), so no test, no branch and no second index per entry. Particles [begin, end),
 // begin a multiple of 4.
 void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end) {
-  const __m256d half = _mm256_set1_pd(0.5);
   const __m256d sign = _mm256_set1_pd(-0.0);
   const double* const record = g.record;
   std::int64_t i = begin;
@@ -157,7 +155,7 @@ void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end
         const __m256d flip = _mm256_and_pd(_mm256_castps_pd(bits), sign);
         const double* r = record + (static_cast<std::uint32_t>(entry[q]) & 0x7fffffffu);
         f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_loadu_pd(r), flip));
-        const __m256d arm = _mm256_sub_pd(R[q], _mm256_mul_pd(half, _mm256_broadcast_sd(r + 6)));
+        const __m256d arm = _mm256_sub_pd(R[q], _mm256_broadcast_sd(r + 6));
         t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));
       }
     finish_group<true>(g, i, f, t);

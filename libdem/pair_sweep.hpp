@@ -40,8 +40,8 @@ struct Input {
   double* overlap;
   double* distance;
   // ... and with friction the tangential history (read and advanced) and the gather's record of
-  // each pair: 8 doubles, F, n x F, delta, 0, in one 64-byte line (64-byte aligned; a pair out
-  // of contact has zero F and n x F, and delta is then any finite value), so that the
+  // each pair: 8 doubles, F, n x F, delta / 2, 0, in one 64-byte line (64-byte aligned; a pair
+  // out of contact has zero F and n x F, and delta / 2 is then any finite value), so that the
   // gather's random reads of the second side touch one cache line per pair, not three.
   double* tangential_force;
   double* history_normal;
@@ -116,7 +116,7 @@ struct GatherInput {
   const std::int32_t* adjacency_offset;
   const std::int32_t* adjacency;  // pair index * 2 + (1 if the particle is `second`)
   const double* pair_force;       // 3 per pair (frictionless)
-  const double* record;           // 8 per pair: F, n x F, delta, 0 (friction; see Input)
+  const double* record;           // 8 per pair: F, n x F, delta / 2, 0 (friction; see Input)
   const double* radius;
   double* particle_force;         // 3 per particle
   double* particle_torque;        // 3 per particle (friction only)

@@ -249,7 +249,7 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     // in the skin come in whole packs): their history is zero and stays so (a pair without a
     // stored normal has no stored force and no sliding flag), their F and n x F are zeros.
     // What the law would store, without the law, and without the normal, the divisions and the
-    // transposes. The record's delta is left zero too: the gather multiplies it into zero torques
+    // transposes. The record's delta / 2 is left zero too: the gather multiplies it into zero torques
     // only, so any finite value gives its sums bitwise.
     if (!P::any(touching) && !P::any_set(in.history_normal + 3 * k)) {
       P::store_zero_records(in.gather_record + 8 * k);
@@ -310,10 +310,12 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     store3(in.history_normal + 3 * k, select<P>(touching, n, none));
     P::store_flags(in.sliding + k, sliding);
     sums.kt_max = P::max(sums.kt_max, P::select(touching, K_T, c.zero));
-    // What the gather reads of the pair, in one 64-byte record: F, n x F, delta (pair_sweep.hpp).
+    // What the gather reads of the pair, in one 64-byte record: F, n x F, delta / 2 (pair_sweep.hpp;
+    // the half is the one the lever arms above were formed with: the gather's arm R - delta / 2
+    // is then bitwise theirs).
     const V3<P> m = select<P>(touching, cross(n, F), none);
     const V3<P> Fk = select<P>(touching, F, none);
-    const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, g.overlap, c.zero};
+    const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, c.half * g.overlap, c.zero};
     P::store_records(in.gather_record + 8 * k, record);
     if (in.skin) {  // a skin pair touching: its particles' groups go back to the full schedule
       std::uint64_t skin = 0;
