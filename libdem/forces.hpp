@@ -27,9 +27,9 @@ struct ForceWorkspace {
   // Per pair (friction only), what the gather reads: F, n x F (exact zeros when the pair is not
   // touching), delta / 2 (any finite value then: it only multiplies the zero n x F), in one
   // cache line. The pair sweep writes it once (with the half it forms for its own lever arms);
-  // the gather turns it into
-  // both particles' forces and torques (-arm n x F), so the cross product is not done twice, the
-  // normal is not read again, and each of the gather's random reads is one line.
+  // the gather turns it into both particles' forces and torques (-arm n x F), so the cross
+  // product is not done twice, the normal is not read again, and each of the gather's random
+  // reads is one line.
   struct alignas(64) PairRecord {
     double v[8];
   };
