@@ -35,6 +35,7 @@
 
 #include "bench/lammps_io.hpp"
 #include "libdem/checkpoint.hpp"
+#include "libdem/cpu_use.hpp"
 #include "libdem/engine.hpp"
 #include "libdem/observables.hpp"
 #include "libdem/scene.hpp"
@@ -99,12 +100,6 @@ std::string load_average() {
   std::string a, b, c;
   if (!(f >> a >> b >> c)) return "unknown";
   return a + " " + b + " " + c;
-}
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 double mean_diameter(const dem::State& s) {
@@ -190,11 +185,11 @@ void time_ours_once(const Packing& packing, double mu, int threads, const Option
     row.z_start = o.coordination;
   }
   const std::int64_t rebuilds0 = engine.rebuilds();
-  const double cpu0 = process_cpu_seconds();
+  const double cpu0 = dem::process_cpu_seconds();
   const auto t0 = std::chrono::steady_clock::now();
   for (std::int64_t k = 0; k < opt.steps; ++k) engine.step(servo);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  row.cpu_use.push_back(100.0 * (process_cpu_seconds() - cpu0) / (s * threads));
+  row.cpu_use.push_back(100.0 * (dem::process_cpu_seconds() - cpu0) / (s * threads));
   row.us_per_particle_step.push_back(
       1e6 * s / (static_cast<double>(opt.steps) * static_cast<double>(engine.state().particles.size())));
   row.rebuilds = engine.rebuilds() - rebuilds0;

@@ -6,7 +6,7 @@
 
 namespace dem {
 
-// The process's CPU time, s (all its threads, user and system).
+// The process's CPU time, s (all its threads, user and system; bench_dem_throughput's CPU use too).
 double process_cpu_seconds();
 
 // The share of `threads` cores the process used lately: its CPU time over the threads' wall time

@@ -153,7 +153,7 @@ void gather_scheduled(const GatherInput& g, std::int64_t begin, std::int64_t end
         // (The broadcast as a float load: one load, no shuffle.)
         const __m256 bits = _mm256_broadcast_ss(reinterpret_cast<const float*>(entry + q));
         const __m256d flip = _mm256_and_pd(_mm256_castps_pd(bits), sign);
-        const double* r = record + (static_cast<std::uint32_t>(entry[q]) & 0x7fffffffu);
+        const double* r = record + scheduled_offset(entry[q]);
         f[q] = _mm256_add_pd(f[q], _mm256_xor_pd(_mm256_loadu_pd(r), flip));
         const __m256d arm = _mm256_sub_pd(R[q], _mm256_broadcast_sd(r + 6));
         t[q] = _mm256_sub_pd(t[q], _mm256_mul_pd(arm, _mm256_loadu_pd(r + 3)));

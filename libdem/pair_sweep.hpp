@@ -144,12 +144,14 @@ struct GatherInput {
   const std::uint8_t* skin_active;
 };
 
-// A schedule entry (GatherInput::schedule) of `pair` for its `first` particle or its `second`;
-// pairs below max_scheduled_pairs.
+// A schedule entry (GatherInput::schedule) of `pair` for its `first` particle or its `second`,
+// and back to the record's offset; pairs below max_scheduled_pairs.
 inline constexpr std::int64_t max_scheduled_pairs = std::int64_t{1} << 28;
+inline constexpr std::uint32_t scheduled_first_bit = 0x80000000u;
 inline std::int32_t scheduled_entry(std::int64_t pair, bool first) {
-  return static_cast<std::int32_t>(static_cast<std::uint32_t>(pair) << 3 | (first ? 0x80000000u : 0u));
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(pair) << 3 | (first ? scheduled_first_bit : 0u));
 }
+inline std::uint32_t scheduled_offset(std::int32_t entry) { return static_cast<std::uint32_t>(entry) & ~scheduled_first_bit; }
 
 // Particles [begin, end), begin a multiple of 4 with friction (a schedule group's first).
 void gather_avx2(const GatherInput&, std::int64_t begin, std::int64_t end, bool friction);

@@ -249,8 +249,8 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
     // in the skin come in whole packs): their history is zero and stays so (a pair without a
     // stored normal has no stored force and no sliding flag), their F and n x F are zeros.
     // What the law would store, without the law, and without the normal, the divisions and the
-    // transposes. The record's delta / 2 is left zero too: the gather multiplies it into zero torques
-    // only, so any finite value gives its sums bitwise.
+    // transposes. The record's delta / 2 is left zero too: the gather multiplies it into zero
+    // torques only, so any finite value gives its sums bitwise.
     if (!P::any(touching) && !P::any_set(in.history_normal + 3 * k)) {
       P::store_zero_records(in.gather_record + 8 * k);
       if (in.idle) {
