@@ -4,8 +4,8 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.hpp"
-#include "libdem/checkpoint.hpp"
-#include "libstiff/report.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libstiff/solve/report.hpp"
 
 namespace granstiff {
 

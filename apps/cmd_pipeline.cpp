@@ -19,9 +19,9 @@
 #include "apps/commands.hpp"
 #include "apps/embedded_scenes.hpp"
 #include "apps/pipeline.hpp"
-#include "libstiff/stopwatch.hpp"
+#include "libstiff/solve/stopwatch.hpp"
 #include "apps/progress.hpp"
-#include "libdem/simulation.hpp"
+#include "libdem/protocol/simulation.hpp"
 
 namespace granstiff {
 

@@ -2,7 +2,7 @@
 //                 [--strain-steps N] [--max-steps N] [--unload-first SIZE] [--reload-fraction F] [--unload-steps N]
 //                 [--keep-drift] [--compare frozen|sliding]
 //                 [--threads N] [--json] [--out FILE.h5]
-// DEM incremental probes from a checkpoint (libdem/probe.hpp, docs/probes.md), reported in the
+// DEM incremental probes from a checkpoint (libdem/protocol/probe.hpp, docs/probes.md), reported in the
 // same form as `granstiff solve`.
 #include <omp.h>
 
@@ -16,15 +16,15 @@
 
 #include "apps/commands.hpp"
 #include "apps/tensor_summary.hpp"
-#include "libdem/checkpoint.hpp"
-#include "libdem/probe.hpp"
-#include "libdem/scene.hpp"
-#include "libdem/stages.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/probe_sets.hpp"
-#include "libstiff/report.hpp"
-#include "libstiff/static_solve.hpp"
-#include "libstiff/tensor.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/protocol/probe.hpp"
+#include "libdem/protocol/scene.hpp"
+#include "libdem/protocol/stages.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/probe_sets.hpp"
+#include "libstiff/solve/report.hpp"
+#include "libstiff/solve/static_solve.hpp"
+#include "libstiff/tensor/tensor.hpp"
 
 namespace granstiff {
 

@@ -5,7 +5,7 @@
 
 #include "apps/commands.hpp"
 #include "apps/progress.hpp"
-#include "libdem/simulation.hpp"
+#include "libdem/protocol/simulation.hpp"
 
 namespace granstiff {
 

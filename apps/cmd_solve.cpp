@@ -11,10 +11,10 @@
 
 #include "apps/commands.hpp"
 #include "apps/tensor_summary.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/report.hpp"
-#include "libstiff/static_solve.hpp"
-#include "libstiff/tensor.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/report.hpp"
+#include "libstiff/solve/static_solve.hpp"
+#include "libstiff/tensor/tensor.hpp"
 
 namespace granstiff {
 

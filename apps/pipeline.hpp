@@ -5,11 +5,11 @@
 #include <string>
 #include <vector>
 
-#include "libdem/checkpoint.hpp"
-#include "libdem/engine.hpp"
-#include "libstiff/accuracy.hpp"
-#include "libstiff/static_solve.hpp"
-#include "libstiff/tensor.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/engine/engine.hpp"
+#include "libstiff/solve/accuracy.hpp"
+#include "libstiff/solve/static_solve.hpp"
+#include "libstiff/tensor/tensor.hpp"
 
 namespace granstiff::pipeline {
 

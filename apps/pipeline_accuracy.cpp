@@ -7,9 +7,9 @@
 #include <stdexcept>
 
 #include "apps/pipeline.hpp"
-#include "libdem/probe.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/stopwatch.hpp"
+#include "libdem/protocol/probe.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/stopwatch.hpp"
 
 namespace granstiff::pipeline {
 

@@ -10,13 +10,13 @@
 #include <stdexcept>
 
 #include "apps/pipeline.hpp"
-#include "libstiff/stopwatch.hpp"
-#include "libdem/probe.hpp"
-#include "libdem/scene.hpp"
-#include "libdem/stages.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/report.hpp"
-#include "libstiff/static_solve.hpp"
+#include "libstiff/solve/stopwatch.hpp"
+#include "libdem/protocol/probe.hpp"
+#include "libdem/protocol/scene.hpp"
+#include "libdem/protocol/stages.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/report.hpp"
+#include "libstiff/solve/static_solve.hpp"
 
 namespace granstiff::pipeline {
 

@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "apps/pipeline.hpp"
-#include "libstiff/voigt.hpp"
+#include "libstiff/tensor/voigt.hpp"
 
 namespace granstiff::pipeline {
 

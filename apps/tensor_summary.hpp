@@ -3,7 +3,7 @@
 // transversely isotropic constants (from libstiff::tensor_report_json's object).
 #include <nlohmann/json.hpp>
 
-#include "libstiff/tensor.hpp"
+#include "libstiff/tensor/tensor.hpp"
 
 namespace granstiff {
 

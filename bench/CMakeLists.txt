@@ -18,7 +18,7 @@ target_compile_options(bench_stiff_scaling PRIVATE -Wall -Wextra)
 add_executable(bench_probe_accuracy probe_accuracy.cpp)
 target_link_libraries(bench_probe_accuracy PRIVATE stiff dem CLI11::CLI11)
 target_compile_options(bench_probe_accuracy PRIVATE -Wall -Wextra)
-# Accuracy against time: affine, direct, iterative at each tolerance (libstiff/accuracy.hpp).
+# Accuracy against time: affine, direct, iterative at each tolerance (libstiff/solve/accuracy.hpp).
 add_executable(bench_stiff_accuracy stiff_accuracy.cpp)
 target_link_libraries(bench_stiff_accuracy PRIVATE stiff dem)
 target_compile_options(bench_stiff_accuracy PRIVATE -Wall -Wextra)

@@ -15,8 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "libstiff/network.hpp"
-#include "libstiff/static_solve.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/static_solve.hpp"
 
 namespace {
 

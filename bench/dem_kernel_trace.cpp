@@ -21,8 +21,8 @@
 
 #include <CLI/CLI.hpp>
 
-#include "libdem/checkpoint.hpp"
-#include "libdem/engine.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/engine/engine.hpp"
 
 namespace {
 

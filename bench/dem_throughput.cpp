@@ -34,12 +34,12 @@
 #include <CLI/CLI.hpp>
 
 #include "bench/lammps_io.hpp"
-#include "libdem/checkpoint.hpp"
-#include "libdem/cpu_use.hpp"
-#include "libdem/engine.hpp"
-#include "libdem/observables.hpp"
-#include "libdem/scene.hpp"
-#include "libdem/stages.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/parallel/cpu_use.hpp"
+#include "libdem/engine/engine.hpp"
+#include "libdem/engine/observables.hpp"
+#include "libdem/protocol/scene.hpp"
+#include "libdem/protocol/stages.hpp"
 
 namespace fs = std::filesystem;
 

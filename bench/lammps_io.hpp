@@ -15,7 +15,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "libdem/state.hpp"
+#include "libdem/core/state.hpp"
 
 namespace bench {
 

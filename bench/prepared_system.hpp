@@ -1,13 +1,13 @@
 #pragma once
-// The system static_solve hands to its backend (libstiff/static_solve.cpp, solve_columns), for the
+// The system static_solve hands to its backend (libstiff/solve/static_solve.cpp, solve_columns), for the
 // benchmarks' bare factor-and-solve calls: rattlers out, the best-connected particle pinned,
 // floppy spins tethered, rotations scaled by the mean radius (D K D, D L).
 #include <vector>
 
-#include "libstiff/assembly.hpp"
-#include "libstiff/floppy.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/rattlers.hpp"
+#include "libstiff/assembly/assembly.hpp"
+#include "libstiff/network/floppy.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/network/rattlers.hpp"
 
 namespace bench {
 

@@ -31,12 +31,12 @@
 #include <CLI/CLI.hpp>
 
 #include "bench/lammps_io.hpp"
-#include "libdem/checkpoint.hpp"
-#include "libdem/probe.hpp"
-#include "libdem/stages.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/static_solve.hpp"
-#include "libstiff/tensor.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/protocol/probe.hpp"
+#include "libdem/protocol/stages.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/static_solve.hpp"
+#include "libstiff/tensor/tensor.hpp"
 
 namespace fs = std::filesystem;
 

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <stdexcept>
 
-#include "libdem/state.hpp"
+#include "libdem/core/state.hpp"
 
 namespace bench {
 

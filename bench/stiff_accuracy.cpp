@@ -8,7 +8,7 @@
 // (CHOLMOD with --geometric off, UMFPACK with it on); the iterative solve (CG off, BiCGSTAB on) at
 // each tolerance with each preconditioner. Times are static_solve's own totals (reading the
 // checkpoint excluded), median of R runs. DEM probes append rows of the same type
-// (libstiff/accuracy.hpp). --replicate solves the iterative series on NX x NY x NZ periodic copies
+// (libstiff/solve/accuracy.hpp). --replicate solves the iterative series on NX x NY x NZ periodic copies
 // of the cell (bench/replicate_state.hpp: the same A) against the cell's direct solve, and
 // --predicted-direct adds the replica's direct solve as a predicted row (bench_stiff_scaling's fit).
 // --sliding T: sliding loading instead of frozen, every contact within T of mu f_N at the cap kept
@@ -22,10 +22,10 @@
 #include <vector>
 
 #include "bench/replicate_state.hpp"
-#include "libdem/checkpoint.hpp"
-#include "libstiff/accuracy.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/static_solve.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libstiff/solve/accuracy.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/solve/static_solve.hpp"
 
 namespace {
 

@@ -11,7 +11,7 @@
 //   2. frozen, --geometric on: K not symmetric, static_solve picks UMFPACK; bare =
 //      umfpack_di_symbolic + umfpack_di_numeric + 6 umfpack_di_solve with UMFPACK's defaults.
 // UMFPACK runs with libstiff's controls (METIS ordering, no iterative refinement: see
-// libstiff/solvers.cpp); the environment variables BENCH_UMFPACK_ORDERING and BENCH_UMFPACK_IRSTEP
+// libstiff/linear/solvers.cpp); the environment variables BENCH_UMFPACK_ORDERING and BENCH_UMFPACK_IRSTEP
 // change the bare call's (UMFPACK's defaults are 1 = AMD and 2).
 // "The same matrix" is the one static_solve factorises: rattlers out, floppy spins tethered,
 // rotations scaled by the mean radius.
@@ -32,15 +32,15 @@
 #include <string>
 #include <vector>
 
-#include "libdem/forces.hpp"
-#include "libdem/neighbours.hpp"
-#include "libstiff/assembly.hpp"
-#include "libstiff/cholmod_view.hpp"
-#include "libstiff/floppy.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/rattlers.hpp"
-#include "libstiff/solvers.hpp"
-#include "libstiff/static_solve.hpp"
+#include "libdem/force/forces.hpp"
+#include "libdem/force/neighbours.hpp"
+#include "libstiff/assembly/assembly.hpp"
+#include "libstiff/linear/cholmod_view.hpp"
+#include "libstiff/network/floppy.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/network/rattlers.hpp"
+#include "libstiff/linear/solvers.hpp"
+#include "libstiff/solve/static_solve.hpp"
 #include "bench/child_pipe.hpp"
 #include "bench/prepared_system.hpp"
 

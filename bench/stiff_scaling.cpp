@@ -22,13 +22,13 @@
 #include <string>
 #include <vector>
 
-#include "libstiff/assembly.hpp"
-#include "libstiff/cholmod_view.hpp"
-#include "libstiff/floppy.hpp"
-#include "libstiff/network.hpp"
-#include "libstiff/rattlers.hpp"
-#include "libstiff/static_solve.hpp"
-#include "libstiff/tensor.hpp"
+#include "libstiff/assembly/assembly.hpp"
+#include "libstiff/linear/cholmod_view.hpp"
+#include "libstiff/network/floppy.hpp"
+#include "libstiff/network/network.hpp"
+#include "libstiff/network/rattlers.hpp"
+#include "libstiff/solve/static_solve.hpp"
+#include "libstiff/tensor/tensor.hpp"
 #include "bench/child_pipe.hpp"
 #include "bench/prepared_system.hpp"
 

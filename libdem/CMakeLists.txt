@@ -1,27 +1,27 @@
 # libdem: the DEM engine, its scenes and the checkpoint format it writes.
 add_library(dem
-  cell.cpp
-  neighbours.cpp
-  forces.cpp
-  pair_sweep_scalar.cpp
-  pair_sweep_avx2.cpp
-  pair_sweep_avx512.cpp
-  pair_gather_avx2.cpp
-  observables.cpp
-  engine.cpp
-  team.cpp
-  cpu_use.cpp
-  drift_scalar.cpp
-  drift_avx512.cpp
-  servo.cpp
-  scene.cpp
-  stages.cpp
-  triaxial.cpp
-  checkpoint.cpp
-  history.cpp
-  h5_util.cpp
-  simulation.cpp
-  probe.cpp
+  core/cell.cpp
+  force/neighbours.cpp
+  force/forces.cpp
+  force/pair_sweep_scalar.cpp
+  force/pair_sweep_avx2.cpp
+  force/pair_sweep_avx512.cpp
+  force/pair_gather_avx2.cpp
+  parallel/team.cpp
+  parallel/cpu_use.cpp
+  engine/observables.cpp
+  engine/engine.cpp
+  engine/drift_scalar.cpp
+  engine/drift_avx512.cpp
+  protocol/servo.cpp
+  protocol/scene.cpp
+  protocol/stages.cpp
+  protocol/triaxial.cpp
+  protocol/simulation.cpp
+  protocol/probe.cpp
+  io/checkpoint.cpp
+  io/history.cpp
+  io/h5_util.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
@@ -37,14 +37,14 @@ target_compile_options(dem PRIVATE -fno-math-errno)
 # The pair sweep, once per instruction set; forces.cpp picks one at run time by the CPU's
 # features. No FMA contraction anywhere in them: every kernel then computes bitwise what the
 # scalar one does (the choice of kernel never changes a result).
-set_source_files_properties(pair_sweep_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(force/pair_sweep_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # GCC 12 warns "may be used uninitialized" inside its own intrinsics (gathers, sqrt, conversions
 # start from an _mm*_undefined_* source): false positives, silenced for these files.
-set_source_files_properties(pair_sweep_avx2.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(force/pair_sweep_avx2.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
-set_source_files_properties(pair_gather_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
-set_source_files_properties(drift_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
-set_source_files_properties(drift_avx512.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(force/pair_gather_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-ffp-contract=off")
+set_source_files_properties(engine/drift_scalar.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
+set_source_files_properties(engine/drift_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
-set_source_files_properties(pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIONS
+set_source_files_properties(force/pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")

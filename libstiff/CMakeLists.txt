@@ -13,22 +13,22 @@ find_library(MUMPS_dmumps_LIBRARY dmumps_seq REQUIRED)
 find_library(MUMPS_common_LIBRARY mumps_common_seq REQUIRED)
 
 add_library(stiff
-  network.cpp
-  network_checkpoint.cpp
-  contact_jacobian.cpp
-  assembly.cpp
-  rattlers.cpp
-  floppy.cpp
-  solvers.cpp
-  mumps_factor.cpp
-  iterative.cpp
-  gmres_near.cpp
-  tensor.cpp
-  transverse_isotropy.cpp
-  static_solve.cpp
-  probe_sets.cpp
-  report.cpp
-  accuracy.cpp
+  network/network.cpp
+  network/network_checkpoint.cpp
+  network/rattlers.cpp
+  network/floppy.cpp
+  assembly/contact_jacobian.cpp
+  assembly/assembly.cpp
+  linear/solvers.cpp
+  linear/mumps_factor.cpp
+  linear/iterative.cpp
+  linear/gmres_near.cpp
+  solve/static_solve.cpp
+  solve/probe_sets.cpp
+  solve/report.cpp
+  solve/accuracy.cpp
+  tensor/tensor.cpp
+  tensor/transverse_isotropy.cpp
 )
 target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json

@@ -1,6 +1,6 @@
 // Checkpoint round trips (bitwise), atomic writes, and refusal of bad files with messages that
 // name the file and the field.
-#include "libdem/checkpoint.hpp"
+#include "libdem/io/checkpoint.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,7 +14,7 @@
 #include <iterator>
 #include <random>
 
-#include "libdem/h5_util.hpp"
+#include "libdem/io/h5_util.hpp"
 #include "tests/checkpoint/sample_state.hpp"
 
 namespace {

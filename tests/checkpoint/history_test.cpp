@@ -1,5 +1,5 @@
 // History files: round trip of every observable over many rows, atomic rewrite, bad files.
-#include "libdem/history.hpp"
+#include "libdem/io/history.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -55,7 +55,7 @@ bool same_bits(const dem::Observables& a, const dem::Observables& b) {
 
 TEST(HistoryLayout, ObservablesHaveNoNewField) {
   // 63 eight-byte values: step, time, 5 tensors, 16 other scalars. A new field of
-  // dem::Observables must be added to the field tables in libdem/h5_util.cpp (which checkpoints
+  // dem::Observables must be added to the field tables in libdem/io/h5_util.cpp (which checkpoints
   // and histories share) and to docs/checkpoint.md, then this count updated.
   EXPECT_EQ(sizeof(dem::Observables), 63 * sizeof(double));
 }

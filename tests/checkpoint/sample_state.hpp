@@ -6,7 +6,7 @@
 #include <random>
 #include <sstream>
 
-#include "libdem/checkpoint.hpp"
+#include "libdem/io/checkpoint.hpp"
 
 namespace granstiff_test {
 

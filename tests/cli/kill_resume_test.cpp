@@ -14,7 +14,7 @@
 #include <thread>
 #include <vector>
 
-#include "libdem/checkpoint.hpp"
+#include "libdem/io/checkpoint.hpp"
 #include "tests/dem/engine_helpers.hpp"
 
 namespace fs = std::filesystem;

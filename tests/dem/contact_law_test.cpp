@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "libdem/contact_law.hpp"
-#include "libdem/forces.hpp"
+#include "libdem/contact/contact_law.hpp"
+#include "libdem/force/forces.hpp"
 #include "tests/dem/small_states.hpp"
 
 using namespace dem;

@@ -4,8 +4,8 @@
 
 #include <cstring>
 
-#include "libdem/engine.hpp"
-#include "libdem/stages.hpp"
+#include "libdem/engine/engine.hpp"
+#include "libdem/protocol/stages.hpp"
 #include "tests/dem/small_scene.hpp"
 
 namespace dem {

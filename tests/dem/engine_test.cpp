@@ -5,9 +5,9 @@
 #include <cstring>
 #include <random>
 
-#include "libdem/observables.hpp"
-#include "libdem/reduce.hpp"
-#include "libdem/stages.hpp"
+#include "libdem/engine/observables.hpp"
+#include "libdem/parallel/reduce.hpp"
+#include "libdem/protocol/stages.hpp"
 #include "tests/dem/engine_helpers.hpp"
 
 using namespace dem;
@@ -43,7 +43,7 @@ TEST(Engine, BitwiseIdenticalWithOneAndTwoThreads) {
 }
 
 TEST(Engine, EveryForceKernelGivesBitwiseTheSameRun) {
-  // The scalar, AVX2 and AVX-512 pair sweeps (libdem/pair_sweep.hpp) on a compressing,
+  // The scalar, AVX2 and AVX-512 pair sweeps (libdem/force/pair_sweep.hpp) on a compressing,
   // frictional packing with a moving cell; 401 spheres so that chunks end with a partial pack.
   const Scene scene = small_scene(401, 1e6, 0.4);
   const ForceKernel before = force_kernel();
@@ -69,7 +69,7 @@ TEST(Engine, EveryForceKernelGivesBitwiseTheSameRun) {
   for (std::size_t r = 1; r < runs.size(); ++r) expect_bitwise_equal(runs.front(), runs[r]);
 }
 
-// The SIMD pair kernels restate contact_law.hpp's arithmetic (libdem/simd/pair_kernel.hpp): after
+// The SIMD pair kernels restate contact_law.hpp's arithmetic (libdem/force/simd/pair_kernel.hpp): after
 // evaluate_forces every pair's force and tangential history must be what the law itself gives,
 // computed here pair by pair from HertzMindlin and tangential_update, on a frictional packing with
 // random velocities and spins and a moving cell, for every kernel this CPU has.

@@ -4,7 +4,7 @@
 #include <algorithm>
 #include <random>
 
-#include "libdem/neighbours.hpp"
+#include "libdem/force/neighbours.hpp"
 
 using namespace dem;
 

@@ -3,8 +3,8 @@
 
 #include <filesystem>
 
-#include "libdem/checkpoint.hpp"
-#include "libdem/simulation.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/protocol/simulation.hpp"
 #include "tests/dem/engine_helpers.hpp"
 
 using namespace dem;

@@ -2,7 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "libdem/scene.hpp"
+#include "libdem/protocol/scene.hpp"
 #include "tests/dem/small_scene.hpp"
 
 using namespace dem;

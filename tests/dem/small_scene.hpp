@@ -2,7 +2,7 @@
 // A small scene for engine tests, parsed from text like any user scene.
 #include <string>
 
-#include "libdem/scene.hpp"
+#include "libdem/protocol/scene.hpp"
 
 namespace dem {
 

@@ -1,10 +1,10 @@
 #pragma once
 // Hand-built states for tests: a few spheres in a periodic cell with the pair list and forces
 // initialised by the engine's own routines.
-#include "libdem/contact_law.hpp"
-#include "libdem/forces.hpp"
-#include "libdem/neighbours.hpp"
-#include "libdem/state.hpp"
+#include "libdem/contact/contact_law.hpp"
+#include "libdem/force/forces.hpp"
+#include "libdem/force/neighbours.hpp"
+#include "libdem/core/state.hpp"
 
 namespace dem {
 

@@ -1,9 +1,9 @@
 // Love–Weber stress and the observables of hand-built configurations.
 #include <gtest/gtest.h>
 
-#include "libdem/engine.hpp"
-#include "libdem/forces.hpp"
-#include "libdem/observables.hpp"
+#include "libdem/engine/engine.hpp"
+#include "libdem/force/forces.hpp"
+#include "libdem/engine/observables.hpp"
 #include "tests/dem/small_states.hpp"
 
 using namespace dem;

@@ -1,4 +1,4 @@
-// The engine step's thread team (libdem/team.hpp): every share runs once, on its own thread,
+// The engine step's thread team (libdem/parallel/team.hpp): every share runs once, on its own thread,
 // concurrently; a busy team runs a second caller's job on that caller; sleeping workers wake.
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -12,8 +12,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "libdem/cpu_use.hpp"
-#include "libdem/team.hpp"
+#include "libdem/parallel/cpu_use.hpp"
+#include "libdem/parallel/team.hpp"
 
 using namespace dem;
 

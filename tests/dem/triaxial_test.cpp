@@ -10,10 +10,10 @@
 #include <fstream>
 #include <sstream>
 
-#include "libdem/checkpoint.hpp"
-#include "libdem/history.hpp"
-#include "libdem/simulation.hpp"
-#include "libdem/stages.hpp"
+#include "libdem/io/checkpoint.hpp"
+#include "libdem/io/history.hpp"
+#include "libdem/protocol/simulation.hpp"
+#include "libdem/protocol/stages.hpp"
 #include "tests/dem/engine_helpers.hpp"
 
 using namespace dem;

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "libstiff/voigt.hpp"
+#include "libstiff/tensor/voigt.hpp"
 
 namespace stiff_test {
 

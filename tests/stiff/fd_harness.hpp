@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "libstiff/assembly.hpp"
+#include "libstiff/assembly/assembly.hpp"
 #include "tests/stiff/packings.hpp"
 
 namespace stiff_test {

@@ -5,9 +5,9 @@
 #include <chrono>
 #include <cstdio>
 
-#include "libdem/forces.hpp"
-#include "libdem/stages.hpp"
-#include "libdem/neighbours.hpp"
+#include "libdem/force/forces.hpp"
+#include "libdem/protocol/stages.hpp"
+#include "libdem/force/neighbours.hpp"
 #include "tests/dem/small_scene.hpp"
 
 namespace stiff_test {
@@ -144,8 +144,8 @@ Mat3 love_weber_stress(const dem::State& state) {
 
 #include <Eigen/SparseLU>
 
-#include "libstiff/assembly.hpp"
-#include "libstiff/network.hpp"
+#include "libstiff/assembly/assembly.hpp"
+#include "libstiff/network/network.hpp"
 
 namespace stiff_test {
 

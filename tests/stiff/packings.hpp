@@ -7,9 +7,9 @@
 
 #include <string>
 
-#include "libdem/contact_law.hpp"
-#include "libdem/engine.hpp"
-#include "libdem/state.hpp"
+#include "libdem/contact/contact_law.hpp"
+#include "libdem/engine/engine.hpp"
+#include "libdem/core/state.hpp"
 
 namespace stiff_test {
 
