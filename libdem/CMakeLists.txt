@@ -48,3 +48,26 @@ set_source_files_properties(engine/drift_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
 set_source_files_properties(force/pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIONS
   "-mavx512f;-mavx2;-ffp-contract=off;-Wno-maybe-uninitialized")
+
+# The interface (docs/design.md "Public and internal headers"): what a user of libdem includes.
+# The internal set is the engine's own machinery; tests/layout checks that no public header
+# includes it.
+set(dem_public_headers
+  core/vec.hpp core/cell.hpp core/particles.hpp core/state.hpp
+  contact/contact_law.hpp contact/twist_series.hpp
+  force/neighbours.hpp force/forces.hpp
+  engine/engine.hpp engine/observables.hpp
+  protocol/scene.hpp protocol/servo.hpp protocol/stages.hpp protocol/simulation.hpp protocol/probe.hpp
+  io/checkpoint.hpp io/history.hpp)
+set(dem_internal_headers
+  force/pair_sweep.hpp force/simd/pair_kernel.hpp force/simd/pack_scalar.hpp force/simd/pack_avx2.hpp
+  force/simd/pack_avx512.hpp
+  parallel/team.hpp parallel/cpu_use.hpp parallel/reduce.hpp
+  engine/drift.hpp
+  protocol/stage_tools.hpp
+  io/h5_util.hpp)
+list(TRANSFORM dem_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(TRANSFORM dem_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+target_sources(dem
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${dem_public_headers}
+  PRIVATE FILE_SET internal TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${dem_internal_headers})

@@ -34,3 +34,18 @@ target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${MUM
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
                             PRIVATE ${SUITESPARSE_LIBRARIES} ${MUMPS_dmumps_LIBRARY} ${MUMPS_common_LIBRARY} ${HDF5_C_LIBRARIES})
 target_compile_options(stiff PRIVATE -Wall -Wextra)
+
+# The interface (docs/design.md "Public and internal headers"); tests/layout checks that no public
+# header includes an internal one.
+set(stiff_public_headers
+  network/network.hpp network/rattlers.hpp network/floppy.hpp
+  assembly/assembly.hpp assembly/contact_jacobian.hpp assembly/dofs.hpp
+  linear/solvers.hpp
+  solve/static_solve.hpp solve/probe_sets.hpp solve/accuracy.hpp solve/report.hpp solve/stopwatch.hpp
+  tensor/tensor.hpp tensor/transverse_isotropy.hpp tensor/voigt.hpp)
+set(stiff_internal_headers linear/cholmod_view.hpp)
+list(TRANSFORM stiff_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+list(TRANSFORM stiff_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+target_sources(stiff
+  PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${stiff_public_headers}
+  PRIVATE FILE_SET internal TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${stiff_internal_headers})

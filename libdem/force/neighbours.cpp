@@ -9,10 +9,21 @@ namespace dem {
 
 namespace {
 
+// A particle further than this many cells from its image (or not finite) did not move there: the
+// state diverged, and its image count would overflow.
+constexpr double max_cells_away = 1 << 30;
+
 void wrap_positions(Particles& p) {
   for (std::size_t k = 0; k < p.size(); ++k) {
     for (int a = 0; a < 3; ++a) {
       const double f = std::floor(p.position[k][a]);
+      if (!(std::abs(f) < max_cells_away) ||
+          std::abs(static_cast<double>(p.image[k][a]) + f) >= max_cells_away) {
+        std::ostringstream msg;
+        msg << "particle " << k << ": reduced position s" << a + 1 << " = " << p.position[k][a]
+            << " (image " << p.image[k][a] << ") is not a position in or near the cell: the state diverged";
+        throw std::runtime_error(msg.str());
+      }
       if (f != 0.0) {
         p.position[k][a] -= f;
         if (p.position[k][a] >= 1.0) p.position[k][a] = 0.0;  // -1e-17 - floor = 1.0 in fp

@@ -30,8 +30,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 // How long a waiting thread spins before it sleeps: about twice what waking a sleeping thread
-// costs on these machines (~25 us, futex through a hypervisor), so a wait costs at most about
-// twice the best choice made in hindsight (the classic bound for spin-then-block).
+// costs (a futex through a hypervisor), so a wait costs at most about twice the best choice made
+// in hindsight (the classic bound for spin-then-block).
 constexpr auto spin_limit = std::chrono::microseconds(50);
 
 // When other work wants our cores, spinning costs more than that bound says: Linux lets a thread
@@ -40,12 +40,10 @@ constexpr auto spin_limit = std::chrono::microseconds(50);
 // for the workers' shares, which end within one item of each other (SharedItems), so a wait far
 // longer than an item means a worker lost its core. If the process had lately much less CPU
 // time than its threads had wall time (another process on our cores), every wait then sleeps at
-// once for a while, and spinning is tried again after. Measured beside one busy process (2
-// threads, 10,000 spheres): 1.03-1.1x the time of never spinning, against 1.2x without this
-// rule; on a quiet machine 11-19 % faster than OpenMP's passive wait. A worker also loses its core
-// when the hypervisor pauses our virtual CPU for another machine's work (a few times a second
-// here, CPU use still ~97 %): sleeping gives nothing to anyone then, and costs a wake (10-50 us)
-// at every loop for the while, 1-3 % of a 2-thread run here; so that case keeps spinning.
+// once for a while, and spinning is tried again after. A worker also loses its core when the
+// hypervisor pauses our virtual CPU for another machine's work (CPU use stays high): sleeping
+// gives nothing to anyone then, and costs a wake at every loop for the while, so that case keeps
+// spinning.
 constexpr auto descheduled_wait = std::chrono::microseconds(300);
 constexpr auto sleep_at_once_for = std::chrono::milliseconds(100);
 constexpr double busy_cpu_use = 0.8;  // below it, other work shares our cores

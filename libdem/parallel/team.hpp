@@ -3,16 +3,13 @@
 // gather): one team kept for the process, whose idle workers spin for a short while before they
 // sleep.
 //
-// Why not OpenMP's team: a 10,000-sphere step at 2 threads lasts ~300 us and has three parallel
-// loops. With OMP_WAIT_POLICY=passive (what a machine shared with other work needs, README
-// "Speed") every loop wakes a sleeping worker through the kernel, ~25 us here, and the worker
-// starts its share that much late. With OpenMP's default wait policy a worker spins ~ms: when
-// another process wants the core, our waiting thread holds it and the thread we wait for loses
-// its time slice (2 threads several times slower than 1, bench/README.md). This team spins for
-// a bounded time (team.cpp: about twice the cost of a wake) then sleeps, and stops spinning for
-// a while when it sees a worker lose its core; and its loops let a thread that is done take the
-// items left of a slower one (SharedItems: the two cores of these machines differ by up to 40 %
-// at times, another machine's work sharing one of them).
+// Why not OpenMP's team: a step has three short parallel loops. With OMP_WAIT_POLICY=passive
+// (what a machine shared with other work needs) every loop wakes a sleeping worker through the
+// kernel, and the worker starts its share that much late; with OpenMP's spinning policy a
+// waiting thread holds a core another process wants, and the thread we wait for loses its time
+// slice. This team spins for a bounded time then sleeps, stops spinning for a while when it sees
+// a worker lose its core, and lets a thread that is done take the items left of a slower one
+// (SharedItems). bench/README.md has the measurements.
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
@@ -55,8 +52,7 @@ inline std::pair<std::int64_t, std::int64_t> static_share(std::int64_t count, in
 // front and, when that is done, what is left of the others' runs from their backs. On equal
 // cores each thread keeps its own items (the particles it drifted are the ones whose pairs it
 // sweeps and gathers, so their data stays in its core's cache); when one core is slower
-// (another virtual machine's work on the same physical core: 40 % slower at times here) its
-// thread takes fewer, instead of the step waiting for it, and the items that change hands are
+// (another virtual machine's work on the same physical core) its thread takes fewer, instead of the step waiting for it, and the items that change hands are
 // the last of its run, the same ones from step to step. Which thread takes an item changes no
 // result: every caller keeps each item's result apart, or takes maxima.
 class SharedItems {

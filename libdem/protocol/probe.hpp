@@ -1,5 +1,5 @@
 #pragma once
-// DEM incremental probes (DESIGN.md §1 "probes", docs/probes.md): from a state, each of the six
+// DEM incremental probes (docs/probes.md): from a state, each of the six
 // strain components is given a small increment through the cell's homogeneous deformation (so
 // the affine part reaches every contact's normal and tangential spring exactly, forces.cpp), the
 // packing is relaxed at fixed cell to a tolerance on the unbalanced force ratio, and the stress

@@ -1,5 +1,9 @@
 #include "libdem/protocol/scene.hpp"
 
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -13,6 +17,27 @@ namespace dem {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr std::int64_t max_particles = std::int64_t{1} << 27;
+// An upper estimate of what a particle costs with friction: its state, the pair list (~8 pairs),
+// the tangential history, the force routine's records and a checkpoint's buffers.
+constexpr double bytes_per_particle = 2500;
+// A scene is a short text; a larger file is not one (a device, a data file given by mistake).
+constexpr std::size_t max_scene_bytes = 1 << 20;
+
+// A value echoed in a message, with control characters (a NUL would end the message) escaped.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (const char c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) {
+      char code[8];
+      std::snprintf(code, sizeof code, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+      out += code;
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
 
 // Reads one TOML table, remembering which keys were used so that leftovers are reported.
 class TableReader {
@@ -83,7 +108,7 @@ class TableReader {
     std::ostringstream msg;
     msg << "scene " << file_ << ":" << node.source().begin.line << ": " << where_ << " " << key;
     node.visit([&](auto&& v) {
-      if constexpr (toml::is_string<decltype(v)>) msg << " = \"" << v.get() << "\"";
+      if constexpr (toml::is_string<decltype(v)>) msg << " = \"" << printable(v.get()) << "\"";
       else if constexpr (toml::is_value<decltype(v)>) msg << " = " << v.get();
     });
     msg << " " << why;
@@ -120,6 +145,24 @@ class TableReader {
   std::set<std::string> used_;
 };
 
+// A force sum over a particle's contacts is exact to a few ulps of its terms: an equilibrium
+// asked for below this can never be reached.
+constexpr double force_ratio_floor = 1e-12;
+
+// Checkpoint labels become file names in the run folder (<label>.h5, or <label>-<k>.h5 for star
+// points): a plain name, not a path, and not one of the files a run writes itself.
+void check_label(TableReader& r, const std::string& key, const std::string& label) {
+  const toml::node& node = *r.node(key);
+  if (label.size() > 100) r.fail(node, key, "is longer than 100 characters");
+  for (const char c : label)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
+      r.fail(node, key, "must be a plain file name (letters, digits, '_', '-', '.'), not a path");
+  if (label.front() == '.' || label.front() == '-')
+    r.fail(node, key, "must not start with '.' or '-'");
+  if (label == "history" || label == "restart")
+    r.fail(node, key, "is the name of a file every run writes (history.h5, restart.h5)");
+}
+
 CompressStage read_compress(TableReader& r, bool relax, const CompressStage* previous) {
   CompressStage s;
   s.relax = relax;
@@ -132,10 +175,11 @@ CompressStage read_compress(TableReader& r, bool relax, const CompressStage* pre
   s.max_inertial_number = r.number_or("max_inertial_number", s.max_inertial_number, 0, 1, true);
   s.gas_strain_per_step = r.number_or("gas_strain_per_step", s.gas_strain_per_step, 0, 0.01, true);
   s.gain = r.number_or("gain", s.gain, 0, 1e6, true);
-  s.unbalanced_force_ratio = r.number_or("unbalanced_force_ratio", s.unbalanced_force_ratio, 0, 1, true);
+  s.unbalanced_force_ratio = r.number_or("unbalanced_force_ratio", s.unbalanced_force_ratio, force_ratio_floor, 1);
   s.pressure_tolerance = r.number_or("pressure_tolerance", s.pressure_tolerance, 0, 1, true);
   s.max_steps = r.integer_or("max_steps", s.max_steps, 1, std::int64_t{1} << 40);
   s.checkpoint = r.string_or("checkpoint", "");
+  if (!s.checkpoint.empty()) check_label(r, "checkpoint", s.checkpoint);
   return s;
 }
 
@@ -148,12 +192,55 @@ TriaxialStage read_triaxial(TableReader& r, const CompressStage& previous) {
   s.lateral_rate_factor = r.number_or("lateral_rate_factor", s.lateral_rate_factor, 0, 1e3, true);
   s.phi0 = r.number("phi0", 0, 1, true);
   s.star_points = r.ascending_numbers("star_points", 0, 1e3);
-  s.star_unbalanced_force_ratio = r.number_or("star_unbalanced_force_ratio", s.star_unbalanced_force_ratio, 0, 1, true);
+  s.star_unbalanced_force_ratio = r.number_or("star_unbalanced_force_ratio", s.star_unbalanced_force_ratio, force_ratio_floor, 1);
   s.star_stress_tolerance = r.number_or("star_stress_tolerance", s.star_stress_tolerance, 0, 1, true);
   s.max_steps = r.integer_or("max_steps", s.max_steps, 1, std::int64_t{1} << 40);
   s.checkpoint = r.string_or("checkpoint", s.checkpoint);
   if (s.checkpoint.empty()) r.fail(*r.node("checkpoint"), "checkpoint", "must not be empty");
+  check_label(r, "checkpoint", s.checkpoint);
   return s;
+}
+
+// What a run of the scene cannot do, found before it starts: the memory it would need, pressures
+// whose overlaps double precision cannot resolve, two stages writing the same file.
+void check_feasible(const Scene& scene, const std::string& path) {
+  const double bytes = bytes_per_particle * static_cast<double>(scene.count);
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+  if (memory > 0 && bytes > memory) {
+    std::ostringstream msg;
+    msg << "scene " << path << ": [particles] count = " << scene.count << " needs about " << bytes / 1e9
+        << " GB of memory; this machine has " << memory / 1e9 << " GB";
+    throw SceneError(msg.str());
+  }
+  const double E_eff = scene.material.shear_modulus / (1.0 - scene.material.poisson);
+  std::set<std::string> files;
+  auto claim = [&](const std::string& file, int stage) {
+    if (!files.insert(file).second)
+      throw SceneError("scene " + path + ": [[stage]] #" + std::to_string(stage) + " checkpoint writes " + file +
+                       ", which an earlier stage writes too");
+  };
+  for (std::size_t k = 0; k < scene.stages.size(); ++k) {
+    const int stage = static_cast<int>(k) + 1;
+    double pressure = 0;
+    if (const auto* c = std::get_if<CompressStage>(&scene.stages[k])) {
+      pressure = c->pressure;
+      if (!c->checkpoint.empty()) claim(c->checkpoint + ".h5", stage);
+    } else if (const auto* t = std::get_if<TriaxialStage>(&scene.stages[k])) {
+      pressure = t->pressure;
+      for (std::size_t i = 0; i < t->star_points.size(); ++i)
+        claim(t->checkpoint + "-" + std::to_string(i) + ".h5", stage);
+    }
+    // Hertz: delta / R ~ (p / E*)^(2/3). Positions carry ~16 digits, so an overlap below ~1e-9 R
+    // is mostly round-off, and forces from it are noise.
+    const double overlap = std::cbrt((pressure / E_eff) * (pressure / E_eff));
+    if (pressure > 0 && overlap < 1e-9) {
+      std::ostringstream msg;
+      msg << "scene " << path << ": [[stage]] #" << stage << " pressure = " << pressure
+          << " against [material] shear_modulus = " << scene.material.shear_modulus
+          << " gives overlaps of ~" << overlap << " of the radius, below what double precision resolves";
+      throw SceneError(msg.str());
+    }
+  }
 }
 
 }  // namespace
@@ -188,14 +275,17 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   m.finish();
 
   TableReader p(top.table("particles"), "[particles]", path);
-  scene.count = p.integer("count", 2, std::int64_t{1} << 31);
+  // Pair indices are 32-bit and a packing lists ~8 pairs a particle.
+  scene.count = p.integer("count", 2, max_particles);
   scene.diameter = p.number("diameter", 0, inf, true);
   scene.dispersity = p.number_or("dispersity", 0, 0, 0.5);
   p.finish();
 
   TableReader e(top.table("engine"), "[engine]", path);
   scene.engine.material = scene.material;
-  scene.engine.time_step_safety = e.number("time_step_safety", 0, 1, true);
+  // dt = s sqrt(m / k_max): a sphere with six contacts and its rotation has modes near
+  // 5 sqrt(k/m), so velocity Verlet needs s below ~0.4; 0.5 leaves no margin.
+  scene.engine.time_step_safety = e.number("time_step_safety", 0, 0.5, true);
   scene.engine.skin = e.number("skin", 0, inf, true) * scene.diameter;  // given in diameters
   const std::string relaxation = e.string_or("relaxation", "fire");
   if (relaxation == "fire") {
@@ -203,7 +293,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     scene.engine.fire.max_step_factor = e.number_or("fire_max_step_factor", 2.5, 1, 10);
   } else if (relaxation == "local_damping") {
     scene.engine.relaxation = Relaxation::local_damping;
-    scene.engine.damping = e.number("damping", 0, 1);
+    scene.engine.damping = e.number("damping", 0, 1, true);  // 0: nothing ever comes to rest
     if (scene.engine.damping >= 1) e.fail(*root["engine"]["damping"].node(), "damping", "must be < 1");
   } else {
     e.fail(*root["engine"]["relaxation"].node(), "relaxation", "must be \"fire\" or \"local_damping\"");
@@ -241,16 +331,22 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   }
   if (!std::holds_alternative<GenerateStage>(scene.stages.front()))
     throw SceneError("scene " + path + ": the first stage must be kind = \"generate\"");
+  check_feasible(scene, path);
   top.finish();
   return scene;
 }
 
 Scene read_scene(const std::string& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError("scene " + path + ": cannot be opened");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_scene(text.str(), path);
+  std::string text(max_scene_bytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw SceneError("scene " + path + ": cannot be read");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > max_scene_bytes)
+    throw SceneError("scene " + path + ": larger than " + std::to_string(max_scene_bytes >> 20) +
+                     " MiB, not a scene file");
+  return parse_scene(text, path);
 }
 
 }  // namespace dem

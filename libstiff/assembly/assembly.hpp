@@ -17,7 +17,7 @@ using Matrix6 = Eigen::Matrix<double, 6, 6>;
 using StressRows = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
 struct AssemblyOptions {
-  bool geometric = true;                    // prestress terms (DESIGN.md; --geometric)
+  bool geometric = true;                    // prestress terms (docs/stiffness.md; --geometric)
   std::vector<ContactState> contact_state;  // per contact; empty = all sticking
   std::vector<std::uint8_t> contact_active; // per contact; empty = all
 };

@@ -1,6 +1,6 @@
 #pragma once
 // The contact network libstiff solves: a read-only snapshot of the particles, the cell and, per
-// touching contact, everything the tangent of libdem's contact law needs (DESIGN.md "One contact
+// touching contact, everything the tangent of libdem's contact law needs (docs/design.md "One contact
 // law, two uses"). Built from a dem::State, from a checkpoint, or in code (lattices, importers).
 #include <cstdint>
 #include <string>

@@ -32,7 +32,7 @@ Matrix6 rotate(const Matrix6& components, const Mat3& Q);
 double bulk_modulus(const Matrix6& components);
 double shear_modulus(const Matrix6& components);
 
-// Reuss bound of the bulk modulus from the energy principle (STIFFNESS-NOTES.md):
+// Reuss bound of the bulk modulus from the energy principle (docs/stiffness.md):
 // B_R = V p^2 / sum_c (f_N^2 / K_N + |f_T|^2 / K_T), over the given contacts.
 double reuss_bulk_bound(const ContactNetwork& network, const std::vector<std::uint8_t>& active_contact);
 

@@ -1,5 +1,5 @@
 #pragma once
-// The closest transversely isotropic tensor about axis 3 (DESIGN.md conventions): five
+// The closest transversely isotropic tensor about axis 3 (docs/design.md "Conventions"): five
 // constants A1111 (= A2222), A3333, A1122, A1133 (= A2233 = A3311 = A3322), A2323 (= A1313),
 // with A1212 = (A1111 - A1122)/2 — or six when major symmetry is not imposed, A3311 (= A3322)
 // apart from A1133. "Closest" in the Frobenius norm of the 81 components: an orthogonal

@@ -2,6 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
+#include <stdexcept>
+#include <string>
 #include <random>
 
 #include "libdem/force/neighbours.hpp"
@@ -99,4 +102,24 @@ TEST(Neighbours, TooThinACellIsAClearError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("too thin"), std::string::npos) << e.what();
   }
+}
+
+TEST(Neighbours, APositionFarOutsideTheCellIsADivergedStateNotAnImage) {
+  Cell cell;
+  cell.H = 3e-3 * Mat3::Identity();
+  for (const double s : {3e9, -3e9, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    Particles p = random_particles(50, 5, 1e-4);
+    p.position[7][1] = s;
+    try {
+      build_pairs(p, cell, 1e-5);
+      FAIL() << s;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("particle 7: reduced position s2"), std::string::npos) << e.what();
+    }
+  }
+  // Near the image limit: an image count that would overflow.
+  Particles p = random_particles(50, 5, 1e-4);
+  p.image[3][0] = (1 << 30) - 1;
+  p.position[3][0] = 2.5;
+  EXPECT_THROW(build_pairs(p, cell, 1e-5), std::runtime_error);
 }

@@ -76,3 +76,44 @@ TEST(Scene, MissingFileIsNamed) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/scene.toml"));
   }
 }
+
+TEST(Scene, CheckpointLabelsArePlainFileNamesOfTheirOwn) {
+  const std::string base = small_scene_text(100, 1e5, 0.4);
+  for (const char* bad : {"../x", "/tmp/x", "a/b", ".hidden", "-x"})
+    EXPECT_THAT(error_of(replace(base, "checkpoint = \"isotropic\"", std::string("checkpoint = \"") + bad + "\"")),
+                HasSubstr("checkpoint = \"" + std::string(bad) + "\" must")) << bad;
+  EXPECT_THAT(error_of(replace(base, "checkpoint = \"isotropic\"", "checkpoint = \"a\\u0000b\"")),
+              HasSubstr("checkpoint = \"a\\x00b\" must be a plain file name"));
+  for (const char* reserved : {"history", "restart"})
+    EXPECT_THAT(error_of(replace(base, "checkpoint = \"isotropic\"", std::string("checkpoint = \"") + reserved + "\"")),
+                HasSubstr("is the name of a file every run writes"));
+  // Two stages writing one file: the relax stage's label repeats the compress stage's.
+  EXPECT_THAT(error_of(replace(base, "checkpoint = \"isotropic\"", "checkpoint = \"compressed\"")),
+              HasSubstr("#3 checkpoint writes compressed.h5, which an earlier stage writes too"));
+  EXPECT_NO_THROW(parse_scene(replace(base, "checkpoint = \"isotropic\"", "checkpoint = \"iso_1.0-b\""), "ok.toml"));
+}
+
+TEST(Scene, ValuesThatCannotWorkAreRefusedUpFront) {
+  const std::string base = small_scene_text(100, 1e5, 0.4);
+  EXPECT_THAT(error_of(replace(base, "time_step_safety = 0.2", "time_step_safety = 1")),
+              HasSubstr("time_step_safety = 1 is out of range"));
+  EXPECT_THAT(error_of(replace(small_scene_text(100, 1e5, 0.4, "local_damping"), "damping = 0.7", "damping = 0")),
+              HasSubstr("damping = 0 is out of range"));
+  EXPECT_THAT(error_of(replace(base, "unbalanced_force_ratio = 0.001000\ncheckpoint = \"isotropic\"",
+                               "unbalanced_force_ratio = 1e-308\ncheckpoint = \"isotropic\"")),
+              HasSubstr("unbalanced_force_ratio = 1e-308 is out of range"));
+  EXPECT_THAT(error_of(replace(base, "shear_modulus = 29e9", "shear_modulus = 1e30")),
+              HasSubstr("below what double precision resolves"));
+  // Too many particles: the index width, then the memory (2^27 fits the indices, not 24 GB).
+  EXPECT_THAT(error_of(replace(base, "count = 100", "count = 2147483648")), HasSubstr("count = 2147483648 is out of range"));
+  EXPECT_THAT(error_of(replace(base, "count = 100", "count = 100000000")), HasSubstr("GB of memory; this machine has"));
+}
+
+TEST(Scene, AFileThatIsNotASceneIsRefusedWithoutReadingItAll) {
+  try {
+    read_scene("/dev/zero");
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/dev/zero: larger than 1 MiB"));
+  }
+}

@@ -1,4 +1,4 @@
-// DESIGN.md "Numerical honesty": each hard case gives the right answer or a clear diagnostic.
+// docs/design.md "Numerical honesty": each hard case gives the right answer or a clear diagnostic.
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>

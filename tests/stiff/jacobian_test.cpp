@@ -1,5 +1,5 @@
 // Every block of the assembled stiffness, load and stress sensitivities against finite
-// differences of libdem's own residual (dem::apply_increment) — DESIGN.md "One contact law,
+// differences of libdem's own residual (dem::apply_increment) — docs/design.md "One contact law,
 // two uses".
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Packings made by libdem's own engine in the test (issue 3): an isotropic random packing, a
+// Packings made by libdem's own engine in the test: an isotropic random packing, a
 // near-isostatic one at low pressure, and one with contacts exactly at the Coulomb limit after
 // axial compression. Measured values are printed; the tolerances are a few times them.
 #include <gtest/gtest.h>

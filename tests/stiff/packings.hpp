@@ -16,7 +16,7 @@ namespace stiff_test {
 using dem::Mat3;
 using dem::Vec3;
 
-// Glass (DESIGN.md) with the given friction.
+// Glass (G = 29 GPa, nu = 0.2, the reference study's) with the given friction.
 dem::HertzMindlin glass(double friction);
 
 // A state of spheres at Cartesian `positions` in cell H, pair list with a small skin, forces and

@@ -1,5 +1,5 @@
 // DEM probes (libdem/protocol/probe.hpp) against the static solve (libstiff) and closed forms: the two
-// methods answer the same question (DESIGN.md "One contact law, two uses"), so on the same state
+// methods answer the same question (docs/design.md "One contact law, two uses"), so on the same state
 // they must agree to the probes' nonlinearity and relaxation error. Measured values are printed;
 // the tolerances are a few times them.
 #include <gtest/gtest.h>
