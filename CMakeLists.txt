@@ -10,6 +10,15 @@ endif()
 # -O3 without -ffast-math: bit-exact restarts and thread-count independence need IEEE arithmetic.
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -march=x86-64-v2")
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+option(GRANSTIFF_BENCH "Build the benchmarks (bench/)" ON)
+# The test suite's second pass (scripts/test): every report of AddressSanitizer or
+# UndefinedBehaviorSanitizer, float-to-int overflow included, ends the process with an error.
+option(GRANSTIFF_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(GRANSTIFF_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -38,4 +47,6 @@ if(BUILD_TESTING)
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
 endif()
-add_subdirectory(bench)
+if(GRANSTIFF_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <iomanip>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -30,14 +32,23 @@ void register_plot(CLI::App& app) {
       "points marked, and the inertial number / kinetic-to-elastic energy ratio along it.");
   struct Options {
     std::string run, out;
+    double phi0 = 0;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("run_dir", opt->run, "Run directory written by `granstiff simulate`")->required();
   cmd->add_option("--out", opt->out, "Folder for the PNG files (default: the run directory)");
+  cmd->add_option("--phi0", opt->phi0, "Phi0 of the strain axis, for a run that has no star point yet "
+                                       "(a star point's own Phi0 is used otherwise)")
+      ->check(CLI::PositiveNumber);
   cmd->callback([opt] {
     const std::string python = "/usr/bin/python3", script = plot_script();
     std::vector<std::string> args = {python, script, opt->run};
     if (!opt->out.empty()) args.insert(args.end(), {"--out", opt->out});
+    if (opt->phi0 > 0) {
+      std::ostringstream phi0;
+      phi0 << std::setprecision(17) << opt->phi0;
+      args.insert(args.end(), {"--phi0", phi0.str()});
+    }
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

@@ -234,7 +234,7 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) 
     in.force = raw(p.force);
     in.torque = spins ? raw(p.torque) : nullptr;
     in.kick_factor = kick_factors(0.5 * dt);
-    in.position_at_build = at_build.data()->data();
+    in.position_at_build = raw(at_build);
     in.radius = p.radius.data();
     in.grain_stride = grain_stride(friction);
     in.grain = grain_records(workspace_, p.size(), friction);
