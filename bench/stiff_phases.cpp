@@ -11,7 +11,7 @@
 //   2. frozen, --geometric on: K not symmetric, static_solve picks UMFPACK; bare =
 //      umfpack_di_symbolic + umfpack_di_numeric + 6 umfpack_di_solve with UMFPACK's defaults.
 // UMFPACK runs with libstiff's controls (METIS ordering, no iterative refinement: see
-// libstiff/linear/solvers.cpp); the environment variables BENCH_UMFPACK_ORDERING and BENCH_UMFPACK_IRSTEP
+// libstiff/linear/umfpack_factor.cpp); the environment variables BENCH_UMFPACK_ORDERING and BENCH_UMFPACK_IRSTEP
 // change the bare call's (UMFPACK's defaults are 1 = AMD and 2).
 // "The same matrix" is the one static_solve factorises: rattlers out, floppy spins tethered,
 // rotations scaled by the mean radius.
@@ -137,7 +137,7 @@ Bare bare_umfpack(const stiff::SparseMatrix& K, const Eigen::MatrixXd& B) {
   Bare out;
   double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
   umfpack_di_defaults(control);
-  // The controls libstiff uses (solvers.cpp): METIS ordering, no iterative refinement.
+  // The controls libstiff uses (umfpack_factor.cpp): METIS ordering, no iterative refinement.
   // BENCH_UMFPACK_ORDERING / BENCH_UMFPACK_IRSTEP override them (UMFPACK's defaults: 1, 2).
   control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
   control[UMFPACK_IRSTEP] = 0;

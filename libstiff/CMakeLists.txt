@@ -19,7 +19,10 @@ add_library(stiff
   network/floppy.cpp
   assembly/contact_jacobian.cpp
   assembly/assembly.cpp
-  linear/solvers.cpp
+  linear/backend.cpp
+  linear/cholmod_factor.cpp
+  linear/umfpack_factor.cpp
+  linear/eigen_factor.cpp
   linear/mumps_factor.cpp
   linear/iterative.cpp
   linear/gmres_near.cpp

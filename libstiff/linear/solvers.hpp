@@ -1,9 +1,10 @@
 #pragma once
 // Solves of K X = B with several right-hand sides. Direct, on one factorisation: CHOLMOD
-// (symmetric positive definite), MUMPS (general; UMFPACK on request), and Eigen's SimplicialLDLT /
-// SparseLU as an independent cross-check. Iterative, to a relative tolerance (iterative.cpp): preconditioned
-// conjugate gradients (symmetric K), BiCGSTAB and restarted GMRES (any K). Every solve reports
-// what it cost and how good it is.
+// (symmetric positive definite; cholmod_factor.cpp), MUMPS (general; mumps_factor.cpp), UMFPACK on
+// request (umfpack_factor.cpp), and Eigen's SimplicialLDLT / SparseLU as an independent cross-check
+// (eigen_factor.cpp). Iterative, to a relative tolerance (iterative.cpp): preconditioned conjugate
+// gradients (symmetric K), BiCGSTAB and restarted GMRES (any K). The choice among them and the
+// names of the options: backend.cpp. Every solve reports what it cost and how good it is.
 #include <Eigen/Dense>
 #include <memory>
 #include <string>
@@ -20,8 +21,8 @@ std::string to_string(Backend b);
 bool is_iterative(Backend b);
 
 // Preconditioners of the iterative backends. `automatic` is block Jacobi (a particle's 6x6 block)
-// for all three: on the packings measured (bench/README.md) it beat point Jacobi, incomplete
-// Cholesky and incomplete LUT in total time (ILUT's set-up alone costs more than a direct solve).
+// for all three: on contact networks it beats point Jacobi, incomplete Cholesky and incomplete LUT
+// in total time (ILUT's set-up alone costs more than a direct solve).
 enum class Preconditioner { automatic, jacobi, block_jacobi, incomplete_cholesky, incomplete_lut };
 Preconditioner parse_preconditioner(const std::string& name);
 std::string to_string(Preconditioner p);
@@ -34,8 +35,8 @@ struct IterativeOptions {
   // next starts). Empty: blocks of 3 unknowns.
   std::vector<int> block_starts;
   // Eigen's OpenMP threads for the sparse products during the solve (restored afterwards). One by
-  // default: with other work on the cores, spinning OpenMP barriers made CG 40x slower (1,000
-  // spheres, 2 cores, load 7), and one thread is as fast as two at these sizes when idle.
+  // default: with other work on the cores, spinning OpenMP barriers slow CG by an order of
+  // magnitude, and at these sizes one thread is as fast as two on idle cores.
   int threads = 1;
   int gmres_restart = 50;
   double ilut_drop_tolerance = 1e-4;  // incomplete LUT: drop entries below this (relative to the row)
@@ -105,7 +106,8 @@ class LuFactor : public Factor {
 };
 
 // LU factors of K (MUMPS, sequential multifrontal, METIS ordering; mumps_factor.cpp). The general
-// backend: half UMFPACK's factorisation time and a seventh of its solve time on these networks.
+// backend: K's pattern is symmetric and MUMPS eliminates on that pattern's tree, so it factorises
+// and solves these networks faster than UMFPACK, whose fronts grow with its unsymmetric pivoting.
 class MumpsFactor : public Factor {
  public:
   // Fills the report as LuFactor does (no rcond: MUMPS counts pivots below 1e-13 ||K|| instead, and
