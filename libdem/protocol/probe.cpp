@@ -118,28 +118,7 @@ ProbeRun run_one(Engine& engine, const Mat3& E, double increment, std::int64_t s
 
 }  // namespace
 
-Mat3 probe_unit_strain(int m) {
-  Mat3 E = Mat3::Zero();
-  const auto [k, l] = probe_voigt_pairs.at(static_cast<std::size_t>(m));
-  if (k == l) {
-    E(k, k) = 1.0;
-  } else {
-    E(k, l) = 0.5;
-    E(l, k) = 0.5;
-  }
-  return E;
-}
-
 Mat3 unload_unit_strain() { return Vec3(-0.5, -0.5, 1.0).asDiagonal(); }
-
-Vector6 voigt_of(const Mat3& t) {
-  Vector6 v;
-  for (int m = 0; m < 6; ++m) {
-    const auto [i, j] = probe_voigt_pairs[static_cast<std::size_t>(m)];
-    v[m] = 0.5 * (t(i, j) + t(j, i));
-  }
-  return v;
-}
 
 ProbeDirection parse_probe_direction(const std::string& s) {
   if (s == "loading") return ProbeDirection::loading;
@@ -250,9 +229,9 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
     if (!settings.columns[static_cast<std::size_t>(m)]) continue;
     Engine engine = base;
     c.increment = probe_sign(settings.direction, m) * settings.strain;
-    c.run = run_one(engine, probe_unit_strain(m), c.increment, settings.strain_steps, settings.tolerance,
+    c.run = run_one(engine, unit_strain(m), c.increment, settings.strain_steps, settings.tolerance,
                     settings.max_steps, settings.check_interval);
-    c.stress_change = voigt_of(c.run.stress_change);
+    c.stress_change = voigt_of_symmetric_part(c.run.stress_change);
     c.done = true;
     out.converged = out.converged && c.run.converged;
     longest = std::max(longest, c.run.steps);
@@ -277,7 +256,7 @@ ProbeResult run_probes(const Engine& start, const ProbeSettings& settings, const
     out.zero.converged = out.zero.unbalanced_force_ratio <= settings.tolerance;
     finish(base.state(), stress0, engine, slid, tz, out.zero);
     for (auto& c : out.columns)
-      if (c.done) c.drift = voigt_of(stress_after[static_cast<std::size_t>(c.run.steps)] - stress0);
+      if (c.done) c.drift = voigt_of_symmetric_part(stress_after[static_cast<std::size_t>(c.run.steps)] - stress0);
     if (progress) progress(-1, out.zero);
   }
 

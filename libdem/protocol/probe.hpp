@@ -6,7 +6,7 @@
 // increment is taken. A zero-increment probe of the same number of steps from the same state is
 // subtracted, so that the drift of a state not exactly in equilibrium does not enter A.
 //
-// Columns, in libstiff's convention (libstiff/tensor/voigt.hpp): Voigt order 11, 22, 33, 23, 13, 12;
+// Columns in the project's Voigt convention (libdem/core/voigt.hpp): order 11, 22, 33, 23, 13, 12;
 // column m's unit strain has 1 on its diagonal entry, or 1/2 on both shear entries. An increment
 // h of a shear column is therefore an engineering shear strain h (tensor strain h/2), and
 // A_(ij)(m) = d sigma_ij / h: the same components A_ij(kl) libstiff's static solve returns.
@@ -16,20 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "libdem/core/voigt.hpp"
 #include "libdem/engine/engine.hpp"
 
 namespace dem {
 
-using Vector6 = Eigen::Matrix<double, 6, 1>;
-using Matrix6 = Eigen::Matrix<double, 6, 6>;
-
-inline constexpr std::array<std::array<int, 2>, 6> probe_voigt_pairs{{{0, 0}, {1, 1}, {2, 2}, {1, 2}, {0, 2}, {0, 1}}};
-inline constexpr std::array<const char*, 6> probe_column_names{"11", "22", "33", "23", "13", "12"};
-
-// The unit symmetric strain of column m (as stiff::unit_strain).
-Mat3 probe_unit_strain(int m);
-// The six components of a 3x3 tensor's symmetric part, in the same order.
-Vector6 voigt_of(const Mat3& t);
+// The probes' names for the convention's column labels and components (voigt.hpp).
+inline constexpr const auto& probe_column_names = voigt_names;
+inline Vector6 voigt_of(const Mat3& t) { return voigt_of_symmetric_part(t); }
 
 enum class ProbeDirection { loading, unloading };
 ProbeDirection parse_probe_direction(const std::string& s);  // "loading" | "unloading"

@@ -93,14 +93,25 @@ dem::Engine isotropic_packing_mu1() {
 
 // ---------------------------------------------------------------------------------------------
 
-TEST(ProbeConventions, ColumnsAreLibstiffs) {
+TEST(ProbeConventions, OneVoigtConvention) {
+  // Order 11, 22, 33, 23, 13, 12; shear columns carry 1/2 on both entries (engineering shear).
+  const int pairs[6][2] = {{0, 0}, {1, 1}, {2, 2}, {1, 2}, {0, 2}, {0, 1}};
   for (int m = 0; m < 6; ++m) {
-    EXPECT_EQ(dem::probe_unit_strain(m), stiff::unit_strain(m)) << m;
-    EXPECT_EQ(dem::probe_voigt_pairs[m], stiff::voigt_pairs[m]) << m;
+    const int i = pairs[m][0], j = pairs[m][1];
+    EXPECT_EQ(stiff::voigt_pairs[m][0], i) << m;
+    EXPECT_EQ(stiff::voigt_pairs[m][1], j) << m;
+    EXPECT_EQ(stiff::voigt_index(i, j), m) << m;
+    EXPECT_EQ(stiff::voigt_index(j, i), m) << m;
+    dem::Mat3 E = dem::Mat3::Zero();
+    E(i, j) = E(j, i) = i == j ? 1.0 : 0.5;
+    EXPECT_EQ(dem::unit_strain(m), E) << m;
   }
   dem::Mat3 t;
   t << 1, 2, 3, 4, 5, 6, 7, 8, 9;
-  EXPECT_EQ(dem::voigt_of(t), stiff::voigt_of_symmetric_part(t));
+  dem::Vector6 sym;
+  sym << 1, 5, 9, 7, 5, 3;
+  EXPECT_EQ(dem::voigt_of(t), sym);
+  EXPECT_EQ(stiff::voigt_of_symmetric_part(t), sym);
   // Loading continues the triaxial path (axis 3 compressed); unloading reverses every column.
   const double loading[6] = {1, 1, -1, 1, 1, 1};
   for (int m = 0; m < 6; ++m) {
