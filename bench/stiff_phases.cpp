@@ -1,5 +1,5 @@
-// Phases of the static solve beside a bare factor-and-solve of the same matrix, in the same run
-// (issue 3). Usage:
+// Phases of the static solve beside a bare factor-and-solve of the same matrix, in the same run.
+// Usage:
 //   bench_stiff_phases [CHECKPOINT] [--repeats R] [--cells N] [--no-umfpack] [--no-geometric-on]
 // Without a checkpoint: a disordered periodic FCC packing of 4 N^3 spheres (Hertz–Mindlin glass,
 // mu = 0.4, overlaps ~4e-3 R).
@@ -13,8 +13,8 @@
 // UMFPACK runs with libstiff's controls (METIS ordering, no iterative refinement: see
 // libstiff/linear/umfpack_factor.cpp); the environment variables BENCH_UMFPACK_ORDERING and BENCH_UMFPACK_IRSTEP
 // change the bare call's (UMFPACK's defaults are 1 = AMD and 2).
-// "The same matrix" is the one static_solve factorises: rattlers out, floppy spins tethered,
-// rotations scaled by the mean radius.
+// "The same matrix" is the one static_solve factorises (libstiff/solve/prepared_system.hpp):
+// rattlers out, floppy spins tethered, rotations scaled by the mean radius.
 #include <dlfcn.h>
 #include <link.h>
 #include <sys/resource.h>
@@ -40,9 +40,9 @@
 #include "libstiff/network/network.hpp"
 #include "libstiff/network/rattlers.hpp"
 #include "libstiff/linear/solvers.hpp"
+#include "libstiff/solve/prepared_system.hpp"
 #include "libstiff/solve/static_solve.hpp"
 #include "bench/child_pipe.hpp"
-#include "bench/prepared_system.hpp"
 
 extern "C" {
 #include <umfpack.h>
@@ -203,7 +203,6 @@ Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std
     std::fprintf(stderr, "static_solve (%s) failed: %s\n", cfg.name.c_str(), e.what());
     rec[f_failed] = 1;
     solver_desc = std::string("FAILED: ") + e.what();
-    r.dofs = bench::static_solve_dofs(net, stiff::remove_rattlers(net));
   }
   rec[f_solve_total] = since(t0);
   rec[f_end_to_end] = rec[f_read] + rec[f_solve_total];
@@ -216,10 +215,10 @@ Record run_once(const std::string& checkpoint, int cells, const Config& cfg, std
   solver_desc = r.solver.backend + " " + r.solver.method + ", " + r.solver.ordering;
   for (const auto& w : r.warnings) solver_desc += "; warning: " + w;
 
-  const bench::PreparedSystem p = bench::prepare_system(net, cfg.geometric);
-  rec[f_K_nnz] = static_cast<double>(p.K.nonZeros());
+  const stiff::PreparedSystem p = stiff::prepare_system(net, o);
+  rec[f_K_nnz] = static_cast<double>(p.K_solve.nonZeros());
   t0 = Clock::now();
-  const Bare b = cfg.geometric ? bare_umfpack(p.K, p.B) : bare_cholmod(p.K, p.B);
+  const Bare b = cfg.geometric ? bare_umfpack(p.K_solve, p.L_scaled) : bare_cholmod(p.K_solve, p.L_scaled);
   rec[f_bare_total] = since(t0) ;
   rec[f_bare_total] = b.analyse + b.factorise + b.solve;  // without the residual check
   rec[f_bare_analyse] = b.analyse, rec[f_bare_factorise] = b.factorise, rec[f_bare_solve] = b.solve;

@@ -1,4 +1,4 @@
-// How the static solve grows with N (issue 3): the quick (1,000 spheres) and reference (10,000)
+// How the static solve grows with N: the quick (1,000 spheres) and reference (10,000)
 // isotropic checkpoints, and periodic replicas of them (nx x ny x nz copies of the cell: the same
 // network, so the same A, which is checked), solved frozen with --geometric off (CHOLMOD).
 // Usage:
@@ -27,10 +27,10 @@
 #include "libstiff/network/floppy.hpp"
 #include "libstiff/network/network.hpp"
 #include "libstiff/network/rattlers.hpp"
+#include "libstiff/solve/prepared_system.hpp"
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "bench/child_pipe.hpp"
-#include "bench/prepared_system.hpp"
 
 
 namespace {
@@ -109,9 +109,9 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
   rec.particles = static_cast<double>(net.n_particles());
   rec.contacts = static_cast<double>(net.n_contacts());
   rec.full = full;
+  stiff::SolveOptions o;
+  o.geometric = geometric;
   if (full) {
-    stiff::SolveOptions o;
-    o.geometric = geometric;
     t0 = Clock::now();
     try {
       const stiff::StaticSolveResult r = stiff::static_solve(net, o);
@@ -130,8 +130,8 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
       return rec;
     }
     // K's size, from a second assembly (after the solve has freed its factor), and the bare
-    // CHOLMOD factor-and-solve of it with CHOLMOD's defaults (the baseline of issue 3).
-    const stiff::SparseMatrix K = bench::prepare_system(net, geometric).K;
+    // CHOLMOD factor-and-solve of it with CHOLMOD's defaults (what the solve's overhead is measured against).
+    const stiff::SparseMatrix K = stiff::prepare_system(net, o).K_solve;
     rec.K_nnz = static_cast<double>(K.nonZeros());
     if (!geometric) {
       cholmod_common c;
@@ -152,7 +152,7 @@ Record run_child(const std::string& path, const std::array<int, 3>& n, bool full
   } else {
     // Symbolic analysis only, of the same matrix, with CHOLMOD's settings in libstiff.
     t0 = Clock::now();
-    const stiff::SparseMatrix K = bench::prepare_system(net, geometric).K;
+    const stiff::SparseMatrix K = stiff::prepare_system(net, o).K_solve;
     rec.assembly = since(t0);
     rec.unknowns = static_cast<double>(K.rows());
     rec.K_nnz = static_cast<double>(K.nonZeros());

@@ -27,6 +27,11 @@ add_library(stiff
   linear/iterative.cpp
   linear/gmres_near.cpp
   solve/static_solve.cpp
+  solve/prepared_system.cpp
+  solve/strain_columns.cpp
+  solve/active_set.cpp
+  solve/tangent.cpp
+  solve/verdict.cpp
   solve/probe_sets.cpp
   solve/report.cpp
   solve/accuracy.cpp

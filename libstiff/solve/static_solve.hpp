@@ -28,7 +28,7 @@ struct SolveOptions {
   Backend backend = Backend::automatic;
   IterativeOptions iterative;  // tolerance, cap and preconditioner of the iterative backends
   // Solves per column at most (a column also stops, unsettled, after 3 rounds whose violators were
-  // not fewer than before: static_solve.cpp).
+  // not fewer than before: active_set.cpp).
   int max_active_set_iterations = 30;
   // --consistent: re-solve a column by GMRES on the previous factors (false: factorise anew each
   // time, the slower reference the benchmark compares with).
@@ -88,7 +88,7 @@ struct StaticSolveResult {
 StaticSolveResult static_solve(const ContactNetwork& network, const SolveOptions& options);
 
 // --consistent: how many GMRES iterations on a factorisation's factors cost what the factorisation
-// did, from its flops and factor entries (static_solve.cpp says how); 1000 when they are unknown.
+// did, from its flops and factor entries (active_set.cpp says how); 1000 when they are unknown.
 int break_even_iterations(const SolverReport& factorised);
 
 // Sliding unloading (not iterated) keeps every contact sticking, so its K, load and A are those
