@@ -25,19 +25,23 @@ Eigen::Matrix<double, 6, 1> tangent_column(const Assembly& assembly, const Eigen
 void network_stress(const ContactNetwork& net, const RattlerRemoval& rattlers, StaticSolveResult& R) {
   const double V = net.volume();
   std::vector<Vec3> net_force(net.n_particles(), Vec3::Zero());
+  Mat3 stress = Mat3::Zero();
   double sum_contact = 0;
   R.min_normal_stiffness = INFINITY;
   for (std::size_t c = 0; c < net.n_contacts(); ++c) {
     if (!rattlers.active_contact[c]) continue;
     const Vec3 F = net.contact_force(c);
-    R.stress -= F * net.branch[c].transpose() / V;
+    stress -= F * net.branch[c].transpose() / V;
     net_force[net.second[c]] += F;
     net_force[net.first[c]] -= F;
     sum_contact += F.norm();
     R.min_normal_stiffness = std::min(R.min_normal_stiffness, net.normal_stiffness[c]);
     R.max_normal_stiffness = std::max(R.max_normal_stiffness, net.normal_stiffness[c]);
   }
-  R.stress = 0.5 * (R.stress + R.stress.transpose());
+  // A contact carrying a tangential force adds a non-symmetric term, and the sum is symmetric only
+  // where every particle's moments balance: the stress reported is its symmetric part, formed from
+  // a separate sum (in place, Eigen would read entries it has already overwritten).
+  R.stress = 0.5 * (stress + stress.transpose());
   R.pressure = -R.stress.trace() / 3.0;
   double sum_net = 0;
   std::size_t n_active = 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "libstiff/network/network.hpp"
+#include "libstiff/network/rattlers.hpp"
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "libstiff/tensor/voigt.hpp"
@@ -42,6 +43,23 @@ stiff::StaticSolveResult run(const stiff::ContactNetwork& net, bool geometric, s
 }
 
 double rel(const Matrix6& a, const Matrix6& b) { return (a - b).norm() / b.norm(); }
+
+// Tangential forces make the Love-Weber sum non-symmetric away from moment balance: the stress
+// reported must be exactly symmetric, and exactly the sum's symmetric part (not a half-updated one).
+TEST(StaticSolve, StressIsTheSymmetricPartOfTheLoveWeberSum) {
+  const auto law = glass(10.0);
+  const auto net = stiff::network_from_state(disordered(law, 23, 1e-3), law);
+  const stiff::RattlerRemoval rattlers = stiff::remove_rattlers(net);
+  dem::Mat3 sum = dem::Mat3::Zero();
+  for (std::size_t c = 0; c < net.n_contacts(); ++c)
+    if (rattlers.active_contact[c]) sum -= net.contact_force(c) * net.branch[c].transpose() / net.volume();
+  const dem::Mat3 symmetric_part = 0.5 * (sum + sum.transpose());
+  ASSERT_GT((sum - sum.transpose()).norm(), 1e-6 * sum.norm());  // the case this test is about
+  const auto r = run(net, false, stiff::Backend::cholmod);
+  EXPECT_EQ(r.stress, r.stress.transpose());
+  EXPECT_LT((r.stress - symmetric_part).norm(), 1e-14 * sum.norm());
+  EXPECT_NEAR(r.pressure, -symmetric_part.trace() / 3, 1e-14 * sum.norm());
+}
 
 TEST(StaticSolve, BackendsAgreeSymmetric) {
   const auto law = glass(10.0);
