@@ -19,11 +19,19 @@ add_library(stiff
   network/floppy.cpp
   assembly/contact_jacobian.cpp
   assembly/assembly.cpp
-  linear/solvers.cpp
+  linear/backend.cpp
+  linear/cholmod_factor.cpp
+  linear/umfpack_factor.cpp
+  linear/eigen_factor.cpp
   linear/mumps_factor.cpp
   linear/iterative.cpp
   linear/gmres_near.cpp
   solve/static_solve.cpp
+  solve/prepared_system.cpp
+  solve/strain_columns.cpp
+  solve/active_set.cpp
+  solve/tangent.cpp
+  solve/verdict.cpp
   solve/probe_sets.cpp
   solve/report.cpp
   solve/accuracy.cpp
