@@ -53,7 +53,7 @@ set_source_files_properties(force/pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIO
 # The internal set is the engine's own machinery; tests/layout checks that no public header
 # includes it.
 set(dem_public_headers
-  core/vec.hpp core/cell.hpp core/particles.hpp core/state.hpp
+  core/vec.hpp core/voigt.hpp core/cell.hpp core/particles.hpp core/state.hpp
   contact/contact_law.hpp contact/twist_series.hpp
   force/neighbours.hpp force/forces.hpp
   engine/engine.hpp engine/observables.hpp

@@ -49,9 +49,9 @@ set(stiff_public_headers
   network/network.hpp network/rattlers.hpp network/floppy.hpp
   assembly/assembly.hpp assembly/contact_jacobian.hpp assembly/dofs.hpp
   linear/solvers.hpp
-  solve/static_solve.hpp solve/probe_sets.hpp solve/accuracy.hpp solve/report.hpp solve/stopwatch.hpp
+  solve/static_solve.hpp solve/prepared_system.hpp solve/probe_sets.hpp solve/accuracy.hpp solve/report.hpp solve/stopwatch.hpp
   tensor/tensor.hpp tensor/transverse_isotropy.hpp tensor/voigt.hpp)
-set(stiff_internal_headers linear/cholmod_view.hpp)
+set(stiff_internal_headers linear/cholmod_view.hpp linear/direct_backends.hpp solve/steps.hpp)
 list(TRANSFORM stiff_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(TRANSFORM stiff_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 target_sources(stiff

@@ -440,7 +440,7 @@ TEST(LibdemPackings, ContactsAtTheCoulombLimit) {
       const stiff::Vec3 dl = E * net.branch[c] + u(net.second[c]) - u(net.first[c]);
       const double lambda = stiff::plastic_multiplier_rate(net, c, dl, th(net.first[c]), th(net.second[c]));
       const double scale = net.tangential_stiffness[c] * dl.norm();
-      if (lambda > 1e-6 * scale) ++positive;  // libstiff's tie tolerance (static_solve.cpp)
+      if (lambda > 1e-6 * scale) ++positive;  // libstiff's tie tolerance (active_set.cpp)
       else if (lambda >= -1e-6 * scale) ++tied;
     }
     EXPECT_LE(positive, cc.n_sliding_assumed) << m;
