@@ -22,6 +22,8 @@ add_library(dem
   io/checkpoint.cpp
   io/history.cpp
   io/h5_util.cpp
+  io/atomic_file.cpp
+  io/text_file.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})

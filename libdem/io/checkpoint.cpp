@@ -5,14 +5,10 @@
 
 #include "granstiff_git_hash.hpp"
 
-#include <fcntl.h>
-#include <unistd.h>
-
-#include <atomic>
 #include <charconv>
 #include <cmath>
-#include <filesystem>
 
+#include "libdem/io/atomic_file.hpp"
 #include "libdem/io/h5_util.hpp"
 
 namespace dem {
@@ -478,23 +474,6 @@ void write_file(const std::string& path, const State& s, const Observables& o,
     throw Error("cannot flush and close " + path);
 }
 
-// Data on disk before the rename makes it visible: a crash leaves the old file or the new one.
-void sync_path(const std::string& path, bool directory) {
-  const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
-  if (fd < 0) {
-    if (directory) return;  // best effort for the folder
-    throw Error("cannot reopen " + path + " to sync it");
-  }
-  const bool ok = ::fsync(fd) == 0;
-  ::close(fd);
-  if (!ok && !directory) throw Error("fsync failed on " + path);
-}
-
-std::string temp_name(const std::string& path) {
-  static std::atomic<unsigned> counter{0};
-  return path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
-}
-
 // ---- reading ------------------------------------------------------------------------------
 
 std::vector<Vec3> read_vec3s(hid_t f, const std::string& path) {
@@ -668,16 +647,9 @@ void write_checkpoint(const std::string& path, const State& state, const Observa
     throw CheckpointError("checkpoint " + path + ": refusing to write an invalid state: " +
                           e.what());
   }
-  const std::string tmp = temp_name(path);
   try {
-    write_file(tmp, state, observables, meta);
-    sync_path(tmp, false);
-    std::filesystem::rename(tmp, path);
-    const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-    sync_path(dir.empty() ? "." : dir.string(), true);
+    write_file_atomically(path, [&](const std::string& tmp) { write_file(tmp, state, observables, meta); });
   } catch (const std::exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
     throw CheckpointError("checkpoint " + path + ": " + e.what());
   }
 }

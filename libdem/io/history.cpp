@@ -1,10 +1,6 @@
 #include "libdem/io/history.hpp"
 
-#include <atomic>
-#include <filesystem>
-
-#include <unistd.h>
-
+#include "libdem/io/atomic_file.hpp"
 #include "libdem/io/h5_util.hpp"
 
 namespace dem {
@@ -25,23 +21,15 @@ void check_schema(hid_t file) {
 
 void write_history(const std::string& path, const History& history) {
   h5::silence_errors();
-  static std::atomic<unsigned> counter{0};
-  const std::string tmp =
-      path + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++);
   try {
-    {
+    write_file_atomically(path, [&](const std::string& tmp) {
       h5::Id file = h5::create_file(tmp);
       h5::write_attr_int64(file, "granstiff_history_schema_version", history_schema_version);
       h5::write_h5md_header(file);
       h5::write_observables(file, history.rows);
       if (!file.close()) throw h5::Error("cannot close " + tmp);
-    }
-    // No fsync: a history is rewritten often and a lost last flush costs nothing; the rename
-    // alone keeps readers from seeing a partial file.
-    std::filesystem::rename(tmp, path);
+    });
   } catch (const std::exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
     throw CheckpointError("history " + path + ": " + e.what());
   }
 }

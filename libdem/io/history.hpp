@@ -1,8 +1,8 @@
 #pragma once
 // The history of observables along a run: one HDF5 file whose /observables group has the same
 // H5MD layout as a checkpoint's, with one row per sample (docs/checkpoint.md, "History files").
-// Rewritten whole and atomically (temporary file, then rename) on every flush, so a reader or a
-// crash never sees a half-written history.
+// Rewritten whole and atomically (write_file_atomically) on every flush, so a reader or a crash
+// never sees a half-written history.
 #include <string>
 #include <vector>
 

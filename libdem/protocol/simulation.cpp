@@ -2,11 +2,11 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <optional>
-#include <sstream>
 
+#include "libdem/io/atomic_file.hpp"
 #include "libdem/io/history.hpp"
+#include "libdem/io/text_file.hpp"
 #include "libdem/protocol/stages.hpp"
 
 namespace dem {
@@ -25,31 +25,6 @@ CheckpointMeta meta_for(const Scene& scene, const std::string& label, const std:
   return meta;
 }
 
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
-}
-
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-// Temporary files of writes a killed run never renamed into place (write_checkpoint,
-// write_history and write_text_atomically name them <file>.tmp...): litter, never read.
-void remove_stale_temporaries(const fs::path& dir) {
-  for (const auto& entry : fs::directory_iterator(dir))
-    if (entry.is_regular_file() && entry.path().filename().string().find(".tmp") != std::string::npos)
-      fs::remove(entry.path());
-}
-
 }  // namespace
 
 SimulationResult simulate(const Scene& scene, const std::string& out_dir, const SimulationOptions& options) {
@@ -62,7 +37,8 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
 
   State initial;
   History history;
-  remove_stale_temporaries(dir);
+  // A killed run may have left temporaries of its atomic writes: litter, never read.
+  remove_stale_temporaries(dir.string());
   // A run killed before its first restart checkpoint resumes from the beginning.
   const bool resume = options.resume && fs::exists(restart_path);
   if (resume) {
@@ -77,11 +53,11 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
       std::erase_if(history.rows, [&](const Observables& o) { return o.step > initial.step; });
     }
   } else {
-    if (options.resume && fs::exists(dir / "scene.toml") && read_text(dir / "scene.toml") != scene.text)
+    if (options.resume && fs::exists(dir / "scene.toml") && read_text((dir / "scene.toml").string()) != scene.text)
       throw std::runtime_error("--resume " + out_dir + ": the scene " + scene.path + " differs from " +
                                (dir / "scene.toml").string() + ", the one the run was started with");
     initial = generate_gas(scene);
-    write_text_atomically(dir / "scene.toml", scene.text);
+    write_text_atomically((dir / "scene.toml").string(), scene.text);
   }
   const std::int64_t first_step = initial.step;
   Engine engine = make_engine(scene, std::move(initial));

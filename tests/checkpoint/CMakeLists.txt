@@ -1,6 +1,6 @@
 # Checkpoint and history files: round trips, atomic writes, refusal of bad files, and an
 # independent reader (h5py) checking the H5MD view.
-granstiff_test(checkpoint_tests checkpoint_test.cpp history_test.cpp)
+granstiff_test(checkpoint_tests checkpoint_test.cpp history_test.cpp atomic_file_test.cpp)
 # The tests edit files through the HDF5 C API (and libdem's internal h5_util) to corrupt them.
 target_link_libraries(checkpoint_tests PRIVATE dem GTest::gmock ${HDF5_C_LIBRARIES})
 target_include_directories(checkpoint_tests PRIVATE ${HDF5_C_INCLUDE_DIRS})

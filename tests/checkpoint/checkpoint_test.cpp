@@ -126,7 +126,8 @@ class CheckpointTest : public testing::Test {
   std::vector<std::string> temp_files() const {
     std::vector<std::string> out;
     for (const auto& e : fs::directory_iterator(dir_))
-      if (e.path().filename().string().find(".tmp") != std::string::npos)
+      if (const std::string n = e.path().filename().string();
+          n.find(".tmp") != std::string::npos || n.find("granstiff-tmp") != std::string::npos)
         out.push_back(e.path().string());
     return out;
   }

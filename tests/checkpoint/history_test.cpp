@@ -78,7 +78,9 @@ TEST_F(HistoryTest, RewriteReplacesAtomically) {
   dem::write_history(file("h.h5"), sample_history(5));
   EXPECT_EQ(dem::read_history(file("h.h5")).rows.size(), 5u);
   for (const auto& e : fs::directory_iterator(dir_))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_TRUE(e.path().filename().string().find(".tmp") == std::string::npos &&
+                e.path().filename().string().find("granstiff-tmp") == std::string::npos)
+        << e.path();
 }
 
 TEST_F(HistoryTest, WriteIntoMissingFolderThrows) {

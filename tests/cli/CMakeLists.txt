@@ -3,7 +3,18 @@ set(tiny_out ${PROJECT_BINARY_DIR}/test-scratch/cli-tiny)
 add_test(NAME cli_simulate_tiny
          COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
                  $<TARGET_FILE:granstiff> simulate ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml --out ${tiny_out})
-set_tests_properties(cli_simulate_tiny PROPERTIES FIXTURES_SETUP cli_tiny TIMEOUT 300)
+set_tests_properties(cli_simulate_tiny PROPERTIES FIXTURES_SETUP cli_tiny FIXTURES_REQUIRED cli_tiny_user_files
+                     TIMEOUT 300)
+# The run folder holds a user's file whose name contains ".tmp" and a temporary a killed granstiff
+# left: simulate --out sweeps only the latter.
+add_test(NAME cli_simulate_user_files_setup
+         COMMAND /bin/sh -c "rm -rf \"$0\" && mkdir -p \"$0\" && echo mine > \"$0/notes.tmp.txt\" && echo litter > \"$0/.restart.h5.granstiff-tmp-1-0\""
+                 ${tiny_out})
+set_tests_properties(cli_simulate_user_files_setup PROPERTIES FIXTURES_SETUP cli_tiny_user_files)
+add_test(NAME cli_simulate_keeps_user_files
+         COMMAND /bin/sh -c "grep -qx mine \"$0/notes.tmp.txt\" && test ! -e \"$0/.restart.h5.granstiff-tmp-1-0\" && test -s \"$0/isotropic.h5\""
+                 ${tiny_out})
+set_tests_properties(cli_simulate_keeps_user_files PROPERTIES FIXTURES_REQUIRED cli_tiny)
 
 add_test(NAME cli_inspect_json
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_inspect_json.py

@@ -136,6 +136,8 @@ TEST(KillResume, StarPointsBitwiseIdenticalToAnUninterruptedRun) {
     EXPECT_EQ(a.observables.q, b.observables.q);
   }
   for (const auto& e : fs::directory_iterator(killed))
-    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_TRUE(e.path().filename().string().find(".tmp") == std::string::npos &&
+                e.path().filename().string().find("granstiff-tmp") == std::string::npos)
+        << e.path();
   if (!HasFailure()) fs::remove_all(killed), fs::remove_all(straight), fs::remove(child_log);
 }
