@@ -170,6 +170,10 @@ Id open_group(hid_t loc, const std::string& path) {
   return g;
 }
 
+Id open_or_create_group(hid_t loc, const std::string& name) {
+  return exists(loc, name) ? open_group(loc, name) : create_group(loc, name);
+}
+
 std::string object_path(hid_t obj) {
   const ssize_t n = H5Iget_name(obj, nullptr, 0);
   if (n <= 0) return "?";
@@ -216,6 +220,19 @@ void write_string_dataset(hid_t loc, const std::string& name, const std::string&
   Id ds(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
         H5Dclose);
   if (ds < 0 || H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, padded(text).data()) < 0)
+    throw Error(join(object_path(loc), name) + ": cannot write string dataset");
+}
+
+void write_strings_dataset(hid_t loc, const std::string& name, const std::vector<std::string>& values) {
+  std::size_t width = 1;
+  for (const auto& v : values) width = std::max(width, v.size());
+  std::string buffer(width * values.size(), '\0');
+  for (std::size_t k = 0; k < values.size(); ++k) buffer.replace(k * width, values[k].size(), values[k]);
+  Id type = fixed_string_type(width);
+  const hsize_t n = values.size();
+  Id space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Id ds(H5Dcreate2(loc, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (ds < 0 || (n > 0 && H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0))
     throw Error(join(object_path(loc), name) + ": cannot write string dataset");
 }
 
@@ -430,7 +447,7 @@ Mat3 from_row_major(const double* a) {
 
 void write_clock(hid_t file, const std::string& path, const std::vector<std::int64_t>& steps,
                  const std::vector<double>& times) {
-  Id g = exists(file, path) ? open_group(file, path) : create_group(file, path);
+  Id g = open_or_create_group(file, path);
   write_dataset(g, "step", H5T_NATIVE_INT64, steps.data(), {steps.size()}, "1", true);
   write_dataset(g, "time", H5T_NATIVE_DOUBLE, times.data(), {times.size()}, "s", true);
 }
@@ -438,7 +455,7 @@ void write_clock(hid_t file, const std::string& path, const std::vector<std::int
 void write_element(hid_t file, const std::string& path, hid_t mem_type, const void* data,
                    hsize_t rows, const std::vector<hsize_t>& trailing, const std::string& unit,
                    const std::string& clock) {
-  Id g = exists(file, path) ? open_group(file, path) : create_group(file, path);
+  Id g = open_or_create_group(file, path);
   std::vector<hsize_t> dims = trailing;
   dims.insert(dims.begin(), rows);
   write_dataset(g, "value", mem_type, data, dims, unit, true);

@@ -1,10 +1,9 @@
 #pragma once
-// Thin RAII and checked helpers over the HDF5 C API, shared by checkpoint.cpp and history.cpp.
+// Thin RAII and checked helpers over the HDF5 C API: the one HDF5 layer of granstiff (checkpoints,
+// histories, the solve and probe reports, the pipeline's results).
 // Every failure throws h5::Error whose message starts with the HDF5 path of the object concerned
 // ("/parameters/restart/pairs/first has dtype float64, expected int32"); the callers prefix the
 // file name. HDF5's own error printing is switched off: the messages here are the report.
-//
-// Internal to libdem: not installed, not used outside checkpoint.cpp and history.cpp.
 #include <hdf5.h>
 
 #include <cstdint>
@@ -67,6 +66,7 @@ Id create_file(const std::string& path);  // truncates; throws naming the path o
 Id open_file(const std::string& path);    // read-only; checks it exists and is HDF5 first
 Id create_group(hid_t loc, const std::string& name);
 Id open_group(hid_t loc, const std::string& path);
+Id open_or_create_group(hid_t loc, const std::string& name);
 bool exists(hid_t loc, const std::string& path);  // every component of a relative/absolute path
 std::string object_path(hid_t obj);                // the object's full HDF5 path
 void hard_link(hid_t loc, const std::string& target, const std::string& link_name);
@@ -80,6 +80,8 @@ void write_dataset(hid_t loc, const std::string& name, hid_t mem_type, const voi
                    const std::vector<hsize_t>& dims, const std::string& unit,
                    bool time_series = false);
 void write_string_dataset(hid_t loc, const std::string& name, const std::string& text);
+// A 1-D dataset of fixed-length strings, all as wide as the longest (a table's text column).
+void write_strings_dataset(hid_t loc, const std::string& name, const std::vector<std::string>& values);
 void write_attr(hid_t obj, const std::string& name, const std::string& value);
 void write_attr(hid_t obj, const std::string& name, double value);
 void write_attr(hid_t obj, const std::string& name, const std::vector<int>& value);

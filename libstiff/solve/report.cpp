@@ -1,10 +1,9 @@
 #include "libstiff/solve/report.hpp"
 
-#include <cstdio>
 #include <stdexcept>
 
-#include <hdf5.h>
-
+#include "libdem/io/atomic_file.hpp"
+#include "libdem/io/h5_util.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "libstiff/tensor/transverse_isotropy.hpp"
 
@@ -162,17 +161,6 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
 }
 
 namespace {
-void write_dataset(hid_t file, const char* name, const double* data, std::initializer_list<hsize_t> dims,
-                   const std::string& path) {
-  std::vector<hsize_t> d(dims);
-  const hid_t space = H5Screate_simple(static_cast<int>(d.size()), d.data(), nullptr);
-  const hid_t set = H5Dcreate2(file, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  const herr_t st = set < 0 ? -1 : H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
-  if (set >= 0) H5Dclose(set);
-  H5Sclose(space);
-  if (st < 0) throw std::runtime_error(path + ": cannot write dataset " + name);
-}
-
 // Row-major copies of what Eigen stores column-major.
 std::vector<double> row_major(const Eigen::MatrixXd& m) {
   std::vector<double> v;
@@ -188,36 +176,21 @@ void write_report_h5(const std::string& path, const StaticSolveResult& r, const 
 
 void write_tensors_h5(const std::string& path, const std::vector<std::pair<std::string, Matrix6>>& tensors,
                       const nlohmann::json& report) {
-  const std::string tmp = path + ".tmp";
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  const hid_t file = H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  if (file < 0) throw std::runtime_error(path + ": cannot create the file (--out)");
-  try {
+  namespace h5 = dem::h5;
+  h5::silence_errors();
+  dem::write_file_atomically(path, [&](const std::string& tmp) {
+    h5::Id file = h5::create_file(tmp);
     for (const auto& [name, a] : tensors) {
       const Tensor4 t = to_tensor(a);
-      write_dataset(file, name.c_str(), t.data(), {3, 3, 3, 3}, path);
+      h5::write_dataset(file, name, H5T_NATIVE_DOUBLE, t.data(), {3, 3, 3, 3}, "Pa");
     }
     for (const auto& [name, a] : tensors) {
       const auto m = row_major(to_mandel(a));
-      write_dataset(file, (name + "_mandel").c_str(), m.data(), {6, 6}, path);
+      h5::write_dataset(file, name + "_mandel", H5T_NATIVE_DOUBLE, m.data(), {6, 6}, "Pa");
     }
-    const std::string text = report.dump();
-    const hid_t type = H5Tcopy(H5T_C_S1);
-    H5Tset_size(type, text.size() + 1);
-    const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t attr = H5Acreate2(file, "report", type, space, H5P_DEFAULT, H5P_DEFAULT);
-    const herr_t st = attr < 0 ? -1 : H5Awrite(attr, type, text.c_str());
-    if (attr >= 0) H5Aclose(attr);
-    H5Sclose(space);
-    H5Tclose(type);
-    if (st < 0) throw std::runtime_error(path + ": cannot write the attribute 'report'");
-  } catch (...) {
-    H5Fclose(file);
-    std::remove(tmp.c_str());
-    throw;
-  }
-  H5Fclose(file);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": cannot rename " + tmp + " into place");
+    h5::write_attr(file, "report", report.dump());
+    if (!file.close()) throw h5::Error("cannot close " + tmp);
+  });
 }
 
 }  // namespace stiff
