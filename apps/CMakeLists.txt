@@ -9,6 +9,7 @@ add_executable(granstiff
   pipeline_cases.cpp
   pipeline_accuracy.cpp
   pipeline_results.cpp
+  pipeline_verdicts.cpp
   tensor_summary.cpp
   progress.cpp
 )

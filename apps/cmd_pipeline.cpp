@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <regex>
 #include <sstream>
@@ -21,6 +20,8 @@
 #include "apps/pipeline.hpp"
 #include "libstiff/solve/stopwatch.hpp"
 #include "apps/progress.hpp"
+#include "libdem/io/atomic_file.hpp"
+#include "libdem/io/text_file.hpp"
 #include "libdem/protocol/simulation.hpp"
 
 namespace granstiff {
@@ -49,24 +50,16 @@ constexpr int default_seeds_reference = 2;
 constexpr int default_seeds_quick = 2;
 constexpr int default_seeds_other = 1;
 
-// --consistent auto: the active-set iteration runs for scenes of at most this many particles. At
-// 1,000 spheres it costs 0.3-9 s per star point (30 s of the quick run's 50); at 10,000 it cost
-// 37-196 s per star point (3-15 factorisations' worth; at sheared states every column cycled
-// unsettled), ~28 of the default run's ~33 minutes against its 15-minute goal, so there it is
-// opt-in (README "The main job").
+// --consistent auto: the active-set iteration runs for scenes of at most this many particles.
+// It costs several factorisations' worth per star point (at sheared states every column may cycle
+// unsettled): affordable at the quick scene's size, most of the run at the reference study's, so
+// there it is opt-in.
 constexpr std::int64_t consistent_auto_max_particles = 2000;
 
 bool consistent_case(const std::string& mode, std::int64_t n_particles) {
   if (mode == "on") return true;
   if (mode == "off") return false;
   return n_particles <= consistent_auto_max_particles;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 // The scene text with [scene] seed = `seed` (the value replaced in place, comments kept; the
@@ -144,13 +137,7 @@ void run_report_script(const fs::path& dir) {
 }
 
 void write_json(const fs::path& p, const json& j) {
-  const fs::path tmp = p.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(2) << "\n";
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, p);
+  dem::write_text_atomically(p.string(), [&](std::ostream& out) { out << j.dump(2) << "\n"; });
 }
 
 void run(const PipelineArgs& a) {
@@ -160,7 +147,7 @@ void run(const PipelineArgs& a) {
   std::string text, path;
   if (!a.scene.empty()) {
     if (!fs::is_regular_file(a.scene)) throw std::runtime_error("pipeline: scene " + a.scene + ": no such file");
-    text = read_text(a.scene);
+    text = dem::read_text(a.scene);
     path = a.scene;
   } else if (a.quick) {
     text = embedded::quick_scene;
@@ -230,12 +217,8 @@ void run(const PipelineArgs& a) {
                                    {"auto_max_particles", consistent_auto_max_particles}}},
                    {"probes", a.probes},
                    {"seeds", json::array()}};
-  json case_names = json::array();
-  for (const auto& c : cases)
-    case_names.push_back({{"name", c.name}, {"method", c.method}, {"contacts", c.contacts},
-                          {"direction", c.direction}, {"geometric", c.geometric}, {"consistent", c.consistent},
-                          {"cap_tolerance", c.cap_tolerance}, {"mu", c.mu}});
-  run_info["cases"] = case_names;
+  run_info["cases"] = json::array();
+  for (const auto& c : cases) run_info["cases"].push_back(pipeline::case_json(c));
 
   std::vector<pipeline::CaseResult> rows;
   std::vector<stiff::AccuracyRow> accuracy_table;
@@ -246,7 +229,7 @@ void run(const PipelineArgs& a) {
     const fs::path sdir = dir / ("seed-" + std::to_string(seed));
     json sj = {{"seed", seed}, {"dir", sdir.filename().string()}};
     // Reuse, resume, or simulate.
-    const bool same_scene = fs::exists(sdir / "scene.toml") && read_text(sdir / "scene.toml") == seed_text;
+    const bool same_scene = fs::exists(sdir / "scene.toml") && dem::read_text((sdir / "scene.toml").string()) == seed_text;
     if (fs::exists(sdir / "scene.toml") && !same_scene) {
       if (!a.fresh)
         throw std::runtime_error("pipeline: " + (sdir / "scene.toml").string() +
@@ -322,14 +305,15 @@ void run(const PipelineArgs& a) {
     run_info["seeds"].push_back(sj);
   }
   run_info["total_seconds_before_report"] = seconds_since(t_start);
+  const json verdicts = pipeline::verdicts(rows, cases, seeds);
   pipeline::write_results_csv((dir / "results.csv").string(), rows);
-  pipeline::write_results_h5((dir / "results.h5").string(), rows, run_info);
+  pipeline::write_results_h5((dir / "results.h5").string(), rows, run_info, verdicts);
+  write_json(dir / "verdicts.json", verdicts);
   // Written with the other results, so that accuracy.csv always belongs to pipeline.json's run.
   const fs::path accuracy_csv = dir / "accuracy.csv";
   if (!accuracy_table.empty()) {
-    const fs::path tmp = accuracy_csv.string() + ".tmp";
-    stiff::write_accuracy_csv(tmp.string(), accuracy_table);
-    fs::rename(tmp, accuracy_csv);
+    dem::write_file_atomically(accuracy_csv.string(),
+                               [&](const std::string& tmp) { stiff::write_accuracy_csv(tmp, accuracy_table); });
   } else {
     fs::remove(accuracy_csv);
   }

@@ -244,11 +244,7 @@ void register_probe(CLI::App& app) {
       throw std::runtime_error(a->checkpoint + ": the checkpoint's state has no contacts");
     const double read_seconds = since(t0);
     const double checkpoint_mu = c.state.friction;
-    dem::Engine engine = dem::make_engine(scene, c.state);
-    if (a->mu > 0 && a->mu != checkpoint_mu) {
-      engine.set_friction(a->mu);
-      engine.initialise_forces();  // the same forces, tangential ones re-capped at the new mu
-    }
+    dem::Engine engine = dem::engine_from_checkpoint(c, a->checkpoint, a->mu);
     dem::ProbeSettings s;
     s.direction = dem::parse_probe_direction(a->direction);
     const bool unloading = s.direction == dem::ProbeDirection::unloading;

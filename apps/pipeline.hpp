@@ -13,12 +13,27 @@
 
 namespace granstiff::pipeline {
 
+// The analyses of a star point. The names (case_name) are written here only: results.csv,
+// results.h5 and pipeline.json carry them, and the report reads them from there.
+enum class CaseKind {
+  frozen,                      // mu = 1, prestress terms on: the tangent the DEM probes at mu = 1 measure
+  frozen_geometric_off,        // mu = 1, prestress terms off: the classical symmetric-K estimate
+  sliding_loading,             // contacts at the cap keep sliding in every column
+  sliding_loading_consistent,  // active set iterated per strain column
+  sliding_unloading,           // contacts at the cap stick
+  sliding_loading_tolerance,   // sliding loading at another cap tolerance (--compare-tolerances)
+  probe_mu1_loading,           // DEM probes, mu = 1
+  probe_loading,               // DEM probes, the checkpoint's mu
+};
+enum class CaseMethod { static_solve, probes };
+
 // One analysis of one star point: a static solve or a set of DEM probes.
 struct CaseSpec {
-  std::string name;            // frozen, frozen_geometric_off, sliding_loading, ...
-  std::string method;          // "static" or "probe"
-  std::string contacts;        // frozen | sliding (static); "mu=<x>" for probes
-  std::string direction;       // loading | unloading
+  CaseKind kind = CaseKind::frozen;
+  std::string name;            // case_name(kind, cap_tolerance)
+  CaseMethod method = CaseMethod::static_solve;
+  stiff::ContactMode contacts = stiff::ContactMode::frozen;  // static
+  stiff::Direction direction = stiff::Direction::loading;
   bool geometric = true;       // prestress terms (static)
   bool consistent = false;     // active-set iteration (static, sliding)
   double cap_tolerance = 0;    // contacts with |f_T| >= (1 - tol) mu f_N also sliding (static, sliding); 0: flags
@@ -27,13 +42,24 @@ struct CaseSpec {
   double strain = 1e-6;        // probes
 };
 
+std::string case_name(CaseKind kind, double cap_tolerance);
+std::string method_text(const CaseSpec& c);    // "static" | "probe"
+std::string contacts_text(const CaseSpec& c);  // frozen | sliding (static); "mu=1" | "mu=checkpoint" (probes)
+// One line saying what the case is, for the report.
+std::string case_description(const CaseSpec& c);
+// Drawn in the report's main figures and tables (not the cap-tolerance comparison).
+bool main_case(const CaseSpec& c);
+// One of the sliding-loading solves the cap-tolerance comparison sets side by side.
+bool tolerance_study_case(const CaseSpec& c);
+// pipeline.json's description of a case: the fields above, by name.
+nlohmann::json case_json(const CaseSpec& c);
+
 struct CaseSettings {
   double cap_tolerance = 1e-3;               // of the main sliding cases
   std::vector<double> compare_tolerances;    // extra sliding-loading solves (0 = the raw flags)
-  // The sliding cases' solver: BiCGSTAB (block Jacobi) to this tolerance, 0: direct LU. Opt-in: it
-  // matches UMFPACK to 2e-11 and is 2x faster at small shear (quick star 3), but near the
-  // plateau (gamma/Phi0 = 2, hundreds of sliding contacts) K is nearly singular and BiCGSTAB ran
-  // to its iteration cap in every active-set solve: > 150 s against UMFPACK's ~40 s.
+  // The sliding cases' solver: BiCGSTAB (block Jacobi) to this tolerance, 0: direct LU. Opt-in:
+  // faster at small shear, but near the plateau (hundreds of sliding contacts) K is nearly
+  // singular and BiCGSTAB runs to its iteration cap, far slower than the LU.
   double sliding_iterative_tolerance = 0;
   // Also solve sliding loading with the active-set iteration (case sliding_loading_consistent).
   bool consistent = false;
@@ -43,10 +69,6 @@ struct CaseSettings {
 };
 
 std::vector<CaseSpec> case_list(const CaseSettings& settings);
-
-// The DEM engine of the star point checkpoint `cp` (read from `path`) for probes, with friction
-// `mu` (0: the checkpoint's own).
-dem::Engine probe_engine(const dem::Checkpoint& cp, const std::string& path, double mu);
 
 // The accuracy-against-time table of one star point (pipeline_accuracy.cpp).
 struct AccuracySettings {
@@ -87,6 +109,12 @@ std::vector<CaseResult> run_cases(const std::string& checkpoint_path, std::uint6
 
 // results.csv / results.h5 (tables documented in docs/cli.md "pipeline").
 void write_results_csv(const std::string& path, const std::vector<CaseResult>& rows);
-void write_results_h5(const std::string& path, const std::vector<CaseResult>& rows, const nlohmann::json& run);
+void write_results_h5(const std::string& path, const std::vector<CaseResult>& rows, const nlohmann::json& run,
+                      const nlohmann::json& verdicts);
+
+// The reference study's claims decided over the K = `seeds` packings (pipeline_verdicts.cpp):
+// major symmetry at mu = 1, and A1133 != A3311 beyond the scatter in sliding loading. The report
+// only formats them (DIR/verdicts.json, and root attribute `verdicts` of results.h5).
+nlohmann::json verdicts(const std::vector<CaseResult>& rows, const std::vector<CaseSpec>& cases, int seeds);
 
 }  // namespace granstiff::pipeline

@@ -8,6 +8,7 @@
 
 #include "apps/pipeline.hpp"
 #include "libdem/protocol/probe.hpp"
+#include "libdem/protocol/stages.hpp"
 #include "libstiff/network/network.hpp"
 #include "libstiff/solve/stopwatch.hpp"
 
@@ -22,8 +23,7 @@ std::string sci(double v) {
 }
 
 // The probe sets: the cheapest, the most accurate one-sided, and central differences (which
-// cancel the second-order term), chosen from bench_probe_accuracy's grid at 10,000 spheres
-// (runs/probe_acc_ref.md: 5.8 s / 5.6e-4, 7.3 s / 1.6e-5, 18.6 s / 6.8e-6).
+// cancel the second-order term), chosen from bench_probe_accuracy's grid.
 struct ProbeSet {
   double strain, tolerance;
   bool central;
@@ -44,9 +44,9 @@ std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const st
   rows.push_back(stiff::accuracy_row("direct", frozen.solver.backend, t.total, A_ref, A_ref,
                                      "the reference: the frozen case"));
 
-  const dem::Checkpoint cp = dem::read_checkpoint(path);
-  const stiff::ContactNetwork net =
-      stiff::network_from_state(cp.state, dem::HertzMindlin::of(cp.meta.material, cp.state.friction));
+  const stiff::CheckpointNetwork read = stiff::read_checkpoint_network(path);
+  const dem::Checkpoint& cp = read.checkpoint;
+  const stiff::ContactNetwork& net = read.network;
   for (double tol : settings.iterative_tolerances) {
     stiff::SolveOptions o = frozen.options;
     o.backend = stiff::Backend::bicgstab;  // whatever K's symmetry, so the rows compare one method
@@ -60,7 +60,7 @@ std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const st
   }
 
   if (settings.probes) {
-    dem::Engine engine = probe_engine(cp, path, 1.0);  // every contact sticks, as in the reference
+    dem::Engine engine = dem::engine_from_checkpoint(cp, path, 1.0);  // every contact sticks, as in the reference
     for (const ProbeSet& p : probe_sets) {
       dem::ProbeSettings s;
       s.strain = p.strain;

@@ -32,60 +32,125 @@ std::string tolerance_name(double tol) {
   return s.str();
 }
 
-CaseSpec static_case(std::string name, std::string contacts, std::string direction, bool geometric, bool consistent,
-                     double tol) {
+CaseSpec static_case(CaseKind kind, stiff::ContactMode contacts, stiff::Direction direction, bool geometric,
+                     bool consistent, double tol) {
   CaseSpec c;
-  c.name = std::move(name);
-  c.method = "static";
-  c.contacts = std::move(contacts);
-  c.direction = std::move(direction);
+  c.kind = kind;
+  c.name = case_name(kind, tol);
+  c.method = CaseMethod::static_solve;
+  c.contacts = contacts;
+  c.direction = direction;
   c.geometric = geometric;
   c.consistent = consistent;
   c.cap_tolerance = tol;
   return c;
 }
 
+dem::ProbeDirection probe_direction(stiff::Direction d) {
+  return d == stiff::Direction::loading ? dem::ProbeDirection::loading : dem::ProbeDirection::unloading;
+}
+
 }  // namespace
 
-dem::Engine probe_engine(const dem::Checkpoint& cp, const std::string& path, double mu) {
-  const dem::Scene scene = dem::parse_scene(cp.meta.scene_text, path + ":/parameters/scene");
-  dem::Engine engine = dem::make_engine(scene, cp.state);
-  if (mu > 0 && mu != cp.state.friction) {
-    engine.set_friction(mu);
-    engine.initialise_forces();
+std::string case_name(CaseKind kind, double cap_tolerance) {
+  switch (kind) {
+    case CaseKind::frozen: return "frozen";
+    case CaseKind::frozen_geometric_off: return "frozen_geometric_off";
+    case CaseKind::sliding_loading: return "sliding_loading";
+    case CaseKind::sliding_loading_consistent: return "sliding_loading_consistent";
+    case CaseKind::sliding_unloading: return "sliding_unloading";
+    case CaseKind::sliding_loading_tolerance: return "sliding_loading_" + tolerance_name(cap_tolerance);
+    case CaseKind::probe_mu1_loading: return "probe_mu1_loading";
+    case CaseKind::probe_loading: return "probe_loading";
   }
-  return engine;
+  throw std::logic_error("case_name: unknown case kind");
+}
+
+std::string method_text(const CaseSpec& c) { return c.method == CaseMethod::static_solve ? "static" : "probe"; }
+
+std::string contacts_text(const CaseSpec& c) {
+  if (c.method == CaseMethod::probes) return c.mu == 1.0 ? "mu=1" : "mu=checkpoint";
+  return stiff::to_string(c.contacts);
+}
+
+std::string case_description(const CaseSpec& c) {
+  switch (c.kind) {
+    case CaseKind::frozen: return "frozen (mu = 1, every contact sticks; prestress terms on)";
+    case CaseKind::frozen_geometric_off: return "frozen, prestress terms off";
+    case CaseKind::sliding_loading:
+      return "mu of the scene, loading: every contact at the cap keeps sliding, in every strain column (the "
+             "reference study's loading tangent; one factorisation)";
+    case CaseKind::sliding_loading_consistent:
+      return "mu of the scene, loading, active set iterated per strain column (`--consistent`): each column is the "
+             "one-sided tangent of its own increment";
+    case CaseKind::sliding_unloading:
+      return "mu of the scene, unloading (contacts at the cap stick; no active-set iteration)";
+    case CaseKind::sliding_loading_tolerance: {
+      std::ostringstream s;
+      s << "sliding loading, cap tolerance " << c.cap_tolerance << (c.cap_tolerance == 0 ? " (flags only)" : "");
+      return s.str();
+    }
+    case CaseKind::probe_mu1_loading: return "DEM probes, mu = 1, loading";
+    case CaseKind::probe_loading: return "DEM probes, mu of the scene, loading";
+  }
+  throw std::logic_error("case_description: unknown case kind");
+}
+
+bool main_case(const CaseSpec& c) { return c.kind != CaseKind::sliding_loading_tolerance; }
+
+bool tolerance_study_case(const CaseSpec& c) {
+  return c.kind == CaseKind::sliding_loading || c.kind == CaseKind::sliding_loading_tolerance;
+}
+
+nlohmann::json case_json(const CaseSpec& c) {
+  return {{"name", c.name},
+          {"method", method_text(c)},
+          {"contacts", contacts_text(c)},
+          {"direction", stiff::to_string(c.direction)},
+          {"geometric", c.geometric},
+          {"consistent", c.consistent},
+          {"cap_tolerance", c.cap_tolerance},
+          {"mu", c.mu},
+          {"description", case_description(c)},
+          {"main", main_case(c)},
+          {"tolerance_study", tolerance_study_case(c)}};
 }
 
 std::vector<CaseSpec> case_list(const CaseSettings& s) {
+  using stiff::ContactMode;
+  using stiff::Direction;
   std::vector<CaseSpec> cases;
   // mu = 1: every contact sticks. Prestress terms on is the tangent the DEM measures (the probes
   // compare with it, docs/probes.md); off is the classical symmetric-K estimate, for the defect.
-  cases.push_back(static_case("frozen", "frozen", "loading", true, false, 0));
-  cases.push_back(static_case("frozen_geometric_off", "frozen", "loading", false, false, 0));
+  cases.push_back(static_case(CaseKind::frozen, ContactMode::frozen, Direction::loading, true, false, 0));
+  cases.push_back(static_case(CaseKind::frozen_geometric_off, ContactMode::frozen, Direction::loading, false, false, 0));
   // Loading as the reference study defines it: every contact at the cap keeps sliding, in every
   // strain column (one factorisation). The active-set iteration makes each column the one-sided
-  // tangent of its own increment; it costs 3-15 factorisations' worth at 10,000 spheres, so it is a
-  // case of its own (cmd_pipeline.cpp decides when it runs).
-  cases.push_back(static_case("sliding_loading", "sliding", "loading", true, false, s.cap_tolerance));
+  // tangent of its own increment; it costs several factorisations' worth, so it is a case of its
+  // own (cmd_pipeline.cpp decides when it runs).
+  cases.push_back(
+      static_case(CaseKind::sliding_loading, ContactMode::sliding, Direction::loading, true, false, s.cap_tolerance));
   if (s.consistent)
-    cases.push_back(static_case("sliding_loading_consistent", "sliding", "loading", true, true, s.cap_tolerance));
+    cases.push_back(static_case(CaseKind::sliding_loading_consistent, ContactMode::sliding, Direction::loading, true,
+                                true, s.cap_tolerance));
   // Unloading: the contacts at the cap stick (one factorisation); its consistency counts say how
   // many of them would slide under the unloading increment (n_start_sliding in the report).
-  cases.push_back(static_case("sliding_unloading", "sliding", "unloading", true, false, s.cap_tolerance));
+  cases.push_back(
+      static_case(CaseKind::sliding_unloading, ContactMode::sliding, Direction::unloading, true, false, s.cap_tolerance));
   for (double tol : s.compare_tolerances)
     if (tol != s.cap_tolerance)
-      cases.push_back(static_case("sliding_loading_" + tolerance_name(tol), "sliding", "loading", true, false, tol));
+      cases.push_back(
+          static_case(CaseKind::sliding_loading_tolerance, ContactMode::sliding, Direction::loading, true, false, tol));
   for (CaseSpec& c : cases)
-    if (c.contacts == "sliding") c.iterative_tolerance = s.sliding_iterative_tolerance;
+    if (c.contacts == ContactMode::sliding) c.iterative_tolerance = s.sliding_iterative_tolerance;
   if (s.probes) {
-    for (double mu : {1.0, 0.0}) {
+    for (CaseKind kind : {CaseKind::probe_mu1_loading, CaseKind::probe_loading}) {
       CaseSpec c;
-      c.name = mu == 1.0 ? "probe_mu1_loading" : "probe_loading";
-      c.method = "probe";
-      c.contacts = mu == 1.0 ? "mu=1" : "mu=checkpoint";
-      c.direction = "loading";
-      c.mu = mu;
+      c.kind = kind;
+      c.name = case_name(kind, 0);
+      c.method = CaseMethod::probes;
+      c.direction = Direction::loading;
+      c.mu = kind == CaseKind::probe_mu1_loading ? 1.0 : 0.0;
       c.strain = s.probe_strain;
       cases.push_back(c);
     }
@@ -96,17 +161,12 @@ std::vector<CaseSpec> case_list(const CaseSettings& s) {
 std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, const std::vector<CaseSpec>& cases,
                                   const CaseSettings& settings, double* read_seconds, stiff::StaticSolveResult* frozen) {
   const auto t_read = Clock::now();
-  const dem::Checkpoint cp = dem::read_checkpoint(path);
+  const stiff::CheckpointNetwork read = stiff::read_checkpoint_network(path);
+  const dem::Checkpoint& cp = read.checkpoint;
+  const stiff::ContactNetwork& base = read.network;
   if (!cp.meta.star_point)
     throw std::runtime_error(path + ": /observables/star_point is missing (not a star-point checkpoint)");
   const dem::StarPoint& star = *cp.meta.star_point;
-  const dem::HertzMindlin law = dem::HertzMindlin::of(cp.meta.material, cp.state.friction);
-  stiff::ContactNetwork base;
-  try {
-    base = stiff::network_from_state(cp.state, law);
-  } catch (const std::exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
-  }
   if (base.n_contacts() == 0) throw std::runtime_error(path + ": the checkpoint holds no touching contact");
   if (read_seconds) *read_seconds = seconds_since(t_read);
 
@@ -122,12 +182,13 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
     row.q = star.q;
     row.spec = spec;
     const auto t0 = Clock::now();
-    if (spec.method == "static") {
+    if (spec.method == CaseMethod::static_solve) {
       stiff::ContactNetwork net = base;
-      const stiff::CapCount cap = stiff::mark_sliding_at_cap(net, spec.contacts == "sliding" ? spec.cap_tolerance : 0.0);
+      const stiff::CapCount cap =
+          stiff::mark_sliding_at_cap(net, spec.contacts == stiff::ContactMode::sliding ? spec.cap_tolerance : 0.0);
       stiff::SolveOptions o;
-      o.contacts = stiff::parse_contact_mode(spec.contacts);
-      o.direction = stiff::parse_direction(spec.direction);
+      o.contacts = spec.contacts;
+      o.direction = spec.direction;
       o.geometric = spec.geometric;
       o.consistent = spec.consistent;
       if (spec.iterative_tolerance > 0) {
@@ -136,7 +197,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       }
       // The active set of each column is that of the increment's sense in the probes' convention:
       // loading +11 +22 -33 +23 +13 +12 (continuing the triaxial path), unloading the reverse.
-      for (int m = 0; m < 6; ++m) o.column_sign[m] = dem::probe_sign(dem::parse_probe_direction(spec.direction), m);
+      for (int m = 0; m < 6; ++m) o.column_sign[m] = dem::probe_sign(probe_direction(spec.direction), m);
       // Unloading sticks every contact: the frozen solve's K and A, with its own consistency counts.
       const bool reuse = sticking && o.contacts == stiff::ContactMode::sliding &&
                          o.direction == stiff::Direction::unloading && !o.consistent &&
@@ -173,9 +234,9 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       row.t_factorisation = r.timings.analyse + r.timings.factorise;
       row.t_solves = r.timings.solve;
     } else {
-      dem::Engine engine = probe_engine(cp, path, spec.mu);
+      dem::Engine engine = dem::engine_from_checkpoint(cp, path, spec.mu);
       dem::ProbeSettings s;
-      s.direction = dem::parse_probe_direction(spec.direction);
+      s.direction = probe_direction(spec.direction);
       s.strain = spec.strain;
       s.tolerance = settings.probe_tolerance;
       const dem::ProbeResult r = dem::run_probes(engine, s);
@@ -183,7 +244,7 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       row.A = r.A;
       row.report = stiff::tensor_report_json(r.A);
       row.report["method"] = "DEM probes";
-      row.report["options"] = {{"mu", r.friction}, {"direction", spec.direction}, {"strain", s.strain},
+      row.report["options"] = {{"mu", r.friction}, {"direction", dem::to_string(s.direction)}, {"strain", s.strain},
                                {"tolerance", s.tolerance}, {"prerelax_factor", s.prerelax_factor}};
       row.report["seconds"] = r.seconds;
       row.n_particles = static_cast<std::size_t>(r.n_particles);

@@ -1,16 +1,12 @@
 // results.csv and results.h5 of `granstiff pipeline`: one row per seed x star point x case, the
 // same columns in both (docs/cli.md "pipeline"), and in the HDF5 file every tensor and report.
-#include <hdf5.h>
-
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <sstream>
-#include <stdexcept>
 
 #include "apps/pipeline.hpp"
+#include "libdem/io/atomic_file.hpp"
+#include "libdem/io/h5_util.hpp"
 #include "libstiff/tensor/voigt.hpp"
 
 namespace granstiff::pipeline {
@@ -36,10 +32,12 @@ std::vector<Column> columns() {
   num("pressure", [](const CaseResult& r) { return r.pressure; });
   num("q", [](const CaseResult& r) { return r.q; });
   txt("case", [](const CaseResult& r) { return r.spec.name; });
-  txt("method", [](const CaseResult& r) { return r.spec.method; });
-  txt("contacts", [](const CaseResult& r) { return r.spec.contacts; });
-  txt("direction", [](const CaseResult& r) { return r.spec.direction; });
-  num("geometric", [](const CaseResult& r) { return r.spec.method == "static" ? double(r.spec.geometric) : 1.0; });
+  txt("method", [](const CaseResult& r) { return method_text(r.spec); });
+  txt("contacts", [](const CaseResult& r) { return contacts_text(r.spec); });
+  txt("direction", [](const CaseResult& r) { return stiff::to_string(r.spec.direction); });
+  num("geometric", [](const CaseResult& r) {
+    return r.spec.method == CaseMethod::static_solve ? double(r.spec.geometric) : 1.0;
+  });
   num("consistent", [](const CaseResult& r) { return r.spec.consistent; });
   num("cap_tolerance", [](const CaseResult& r) { return r.spec.cap_tolerance; });
   for (const char* k : {"A1111", "A3333", "A1122", "A1133", "A3311", "A2323", "A1212"})
@@ -69,65 +67,6 @@ std::vector<Column> columns() {
   return c;
 }
 
-// Writes `text` next to `path` and renames it into place (a reader never sees half a file).
-void replace_file(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  std::filesystem::rename(tmp, path);
-}
-
-struct H5 {
-  hid_t id;
-  herr_t (*close)(hid_t);
-  ~H5() {
-    if (id >= 0) close(id);
-  }
-};
-
-void check(herr_t st, const std::string& path, const std::string& what) {
-  if (st < 0) throw std::runtime_error(path + ": cannot write " + what);
-}
-
-void write_doubles(hid_t loc, const std::string& name, const std::vector<double>& v, const std::vector<hsize_t>& dims,
-                   const std::string& path) {
-  H5 space{H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose};
-  H5 set{H5Dcreate2(loc, name.c_str(), H5T_NATIVE_DOUBLE, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
-  if (set.id < 0) throw std::runtime_error(path + ": cannot create dataset " + name);
-  check(v.empty() ? 0 : H5Dwrite(set.id, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), path, name);
-}
-
-void write_strings(hid_t loc, const std::string& name, const std::vector<std::string>& v, const std::string& path) {
-  std::size_t width = 1;
-  for (const auto& s : v) width = std::max(width, s.size() + 1);
-  std::vector<char> buf(width * v.size(), '\0');
-  for (std::size_t i = 0; i < v.size(); ++i) std::copy(v[i].begin(), v[i].end(), buf.begin() + i * width);
-  H5 type{H5Tcopy(H5T_C_S1), H5Tclose};
-  H5Tset_size(type.id, width);
-  const hsize_t n = v.size();
-  H5 space{H5Screate_simple(1, &n, nullptr), H5Sclose};
-  H5 set{H5Dcreate2(loc, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose};
-  if (set.id < 0) throw std::runtime_error(path + ": cannot create dataset " + name);
-  check(v.empty() ? 0 : H5Dwrite(set.id, type.id, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()), path, name);
-}
-
-void write_text_attr(hid_t loc, const std::string& name, const std::string& text, const std::string& path) {
-  H5 type{H5Tcopy(H5T_C_S1), H5Tclose};
-  H5Tset_size(type.id, text.size() + 1);
-  H5 space{H5Screate(H5S_SCALAR), H5Sclose};
-  H5 attr{H5Acreate2(loc, name.c_str(), type.id, space.id, H5P_DEFAULT, H5P_DEFAULT), H5Aclose};
-  if (attr.id < 0) throw std::runtime_error(path + ": cannot create attribute " + name);
-  check(H5Awrite(attr.id, type.id, text.c_str()), path, "attribute " + name);
-}
-
-hid_t open_or_create_group(hid_t loc, const std::string& name) {
-  if (H5Lexists(loc, name.c_str(), H5P_DEFAULT) > 0) return H5Gopen2(loc, name.c_str(), H5P_DEFAULT);
-  return H5Gcreate2(loc, name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-}
-
 }  // namespace
 
 void write_results_csv(const std::string& path, const std::vector<CaseResult>& rows) {
@@ -144,51 +83,46 @@ void write_results_csv(const std::string& path, const std::vector<CaseResult>& r
     }
     out << "\n";
   }
-  replace_file(path, out.str());
+  dem::write_text_atomically(path, out.str());
 }
 
-void write_results_h5(const std::string& path, const std::vector<CaseResult>& rows, const nlohmann::json& run) {
-  const std::string tmp = path + ".tmp";
-  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  {
-    H5 file{H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose};
-    if (file.id < 0) throw std::runtime_error(path + ": cannot create the file");
-    try {
-      write_text_attr(file.id, "run", run.dump(), path);
-      // The table: one dataset per column, one entry per row (as results.csv).
-      H5 table{H5Gcreate2(file.id, "table", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
-      for (const auto& c : columns()) {
-        if (c.number) {
-          std::vector<double> v;
-          for (const auto& r : rows) v.push_back(c.number(r));
-          write_doubles(table.id, c.name, v, {v.size()}, path);
-        } else {
-          std::vector<std::string> v;
-          for (const auto& r : rows) v.push_back(c.text(r));
-          write_strings(table.id, c.name, v, path);
-        }
+void write_results_h5(const std::string& path, const std::vector<CaseResult>& rows, const nlohmann::json& run,
+                      const nlohmann::json& verdicts) {
+  namespace h5 = dem::h5;
+  h5::silence_errors();
+  dem::write_file_atomically(path, [&](const std::string& tmp) {
+    h5::Id file = h5::create_file(tmp);
+    h5::write_attr(file, "run", run.dump());
+    h5::write_attr(file, "verdicts", verdicts.dump());
+    // The table: one dataset per column, one entry per row (as results.csv).
+    h5::Id table = h5::create_group(file, "table");
+    for (const auto& c : columns()) {
+      if (c.number) {
+        std::vector<double> v;
+        for (const auto& r : rows) v.push_back(c.number(r));
+        h5::write_dataset(table, c.name, H5T_NATIVE_DOUBLE, v.data(), {v.size()}, "");
+      } else {
+        std::vector<std::string> v;
+        for (const auto& r : rows) v.push_back(c.text(r));
+        h5::write_strings_dataset(table, c.name, v);
       }
-      // Every tensor: /seed-<s>/star-<k>/<case>/{A (3,3,3,3), A_mandel (6,6)} and the report.
-      for (const auto& r : rows) {
-        H5 g_seed{open_or_create_group(file.id, "seed-" + std::to_string(r.seed)), H5Gclose};
-        H5 g_star{open_or_create_group(g_seed.id, "star-" + std::to_string(r.star_index)), H5Gclose};
-        H5 g{H5Gcreate2(g_star.id, r.spec.name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose};
-        if (g.id < 0) throw std::runtime_error(path + ": cannot create group for case " + r.spec.name);
-        const stiff::Tensor4 t = stiff::to_tensor(r.A);
-        write_doubles(g.id, "A", std::vector<double>(t.data(), t.data() + 81), {3, 3, 3, 3}, path);
-        const stiff::Matrix6 m = stiff::to_mandel(r.A);
-        std::vector<double> mv;
-        for (int i = 0; i < 6; ++i)
-          for (int k = 0; k < 6; ++k) mv.push_back(m(i, k));
-        write_doubles(g.id, "A_mandel", mv, {6, 6}, path);
-        write_text_attr(g.id, "report", r.report.dump(), path);
-      }
-    } catch (...) {
-      std::remove(tmp.c_str());
-      throw;
     }
-  }
-  std::filesystem::rename(tmp, path);
+    // Every tensor: /seed-<s>/star-<k>/<case>/{A (3,3,3,3), A_mandel (6,6)} and the report.
+    for (const auto& r : rows) {
+      h5::Id g_seed = h5::open_or_create_group(file, "seed-" + std::to_string(r.seed));
+      h5::Id g_star = h5::open_or_create_group(g_seed, "star-" + std::to_string(r.star_index));
+      h5::Id g = h5::create_group(g_star, r.spec.name);
+      const stiff::Tensor4 t = stiff::to_tensor(r.A);
+      h5::write_dataset(g, "A", H5T_NATIVE_DOUBLE, t.data(), {3, 3, 3, 3}, "Pa");
+      const stiff::Matrix6 m = stiff::to_mandel(r.A);
+      std::vector<double> mv;
+      for (int i = 0; i < 6; ++i)
+        for (int k = 0; k < 6; ++k) mv.push_back(m(i, k));
+      h5::write_dataset(g, "A_mandel", H5T_NATIVE_DOUBLE, mv.data(), {6, 6}, "Pa");
+      h5::write_attr(g, "report", r.report.dump());
+    }
+    if (!file.close()) throw h5::Error("cannot close " + tmp);
+  });
 }
 
 }  // namespace granstiff::pipeline

@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """The report of a `granstiff pipeline` run (called by the pipeline as granstiff_pipeline_report.py DIR).
 
-Reads DIR/pipeline.json (setup, timings) and DIR/results.csv (one row per seed x star point x case),
-draws the figures into DIR/figures/ (the path figures by granstiff_plot_run.py of the first seed) and
+Reads DIR/pipeline.json (setup, the cases, timings), DIR/results.csv (one row per seed x star point x
+case) and DIR/verdicts.json (the claims as the pipeline decided them: this script only formats them), draws the figures into DIR/figures/ (the path figures by granstiff_plot_run.py of the first seed) and
 writes DIR/report.md. Statistics across seeds: mean and sample standard deviation (ddof = 1) of each
 quantity over the K packings; the standard error of a mean is SD / sqrt(K).
 """
@@ -20,29 +20,22 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 CONSTANTS = ["A1111", "A3333", "A1122", "A1133", "A3311", "A2323", "A1212"]
-MAIN_CASES = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_loading_consistent", "sliding_unloading"]
-CASE_TEXT = {
-    "frozen": "frozen (mu = 1, every contact sticks; prestress terms on)",
-    "frozen_geometric_off": "frozen, prestress terms off",
-    "sliding_loading": "mu of the scene, loading: every contact at the cap keeps sliding, in every strain column "
-                       "(the reference study's loading tangent; one factorisation)",
-    "sliding_loading_consistent": "mu of the scene, loading, active set iterated per strain column (`--consistent`): "
-                                  "each column is the one-sided tangent of its own increment",
-    "sliding_unloading": "mu of the scene, unloading (contacts at the cap stick; no active-set iteration)",
-    "probe_mu1_loading": "DEM probes, mu = 1, loading",
-    "probe_loading": "DEM probes, mu of the scene, loading",
-}
-STYLE = {
-    "frozen": dict(color="tab:blue", marker="o"),
-    "frozen_geometric_off": dict(color="tab:cyan", marker="s", ls="--"),
-    "sliding_loading": dict(color="tab:red", marker="^"),
-    "sliding_loading_consistent": dict(color="tab:orange", marker="D", ls="-."),
-    "sliding_unloading": dict(color="tab:green", marker="v"),
-    "probe_mu1_loading": dict(color="navy", marker="x", ls=":"),
-    "probe_loading": dict(color="darkred", marker="+", ls=":"),
-}
-# Two-sided 95% quantiles of Student's t for 1..10 degrees of freedom (then ~1.96).
-T95 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26, 10: 2.23}
+MARKERS = ["o", "s", "^", "D", "v", "x", "+", "P", "*", "<", ">"]
+LINES = ["-", "--", "-.", ":"]
+
+
+def styles(run):
+    """A colour and marker per case, in the order pipeline.json lists the cases."""
+    return {c["name"]: dict(color=f"C{i % 10}", marker=MARKERS[i % len(MARKERS)]) for i, c in enumerate(run["cases"])}
+
+
+def main_cases(run):
+    return [c for c in run["cases"] if c.get("main", True)]
+
+
+def num(x):
+    """JSON null (NaN or infinity when written) as NaN."""
+    return float("nan") if x is None else x
 
 
 def fail(msg):
@@ -102,7 +95,7 @@ def path_figures(run, out_dir, fig_dir):
     return [n for n in names if os.path.exists(os.path.join(fig_dir, n))], ""
 
 
-def plot_constants(rows, cases, stars, gphi, path):
+def plot_constants(rows, cases, stars, gphi, style, path):
     fig, axes = plt.subplots(2, 4, figsize=(15, 7))
     for ax, name in zip(axes.flat, CONSTANTS):
         for case in cases:
@@ -116,7 +109,7 @@ def plot_constants(rows, cases, stars, gphi, path):
                 y.append(m / 1e9)
                 e.append(0 if math.isnan(sd) else sd / 1e9)
             if x:
-                ax.errorbar(x, y, yerr=e, capsize=3, ms=4, label=case, **STYLE.get(case, {}))
+                ax.errorbar(x, y, yerr=e, capsize=3, ms=4, label=case, **style[case])
         ax.set_title(name)
         ax.set_xlabel("γ/Φ0")
         ax.set_ylabel("GPa")
@@ -130,10 +123,12 @@ def plot_constants(rows, cases, stars, gphi, path):
     plt.close(fig)
 
 
-def plot_a1133_a3311(rows, stars, gphi, path):
+def plot_a1133_a3311(rows, run, stars, gphi, style, path):
+    """The main static solves with the prestress terms on."""
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for case, ls in (("sliding_loading", "-"), ("sliding_loading_consistent", "-."), ("frozen", "--"),
-                     ("sliding_unloading", ":")):
+    solves = [c["name"] for c in main_cases(run) if c["method"] == "static" and c["geometric"]]
+    for k, case in enumerate(solves):
+        ls = LINES[k % len(LINES)]
         for name, mk in (("A1133", "o"), ("A3311", "s")):
             x, y, e = [], [], []
             for s in stars:
@@ -144,7 +139,7 @@ def plot_a1133_a3311(rows, stars, gphi, path):
                     y.append(m / 1e9)
                     e.append(0 if math.isnan(sd) else sd / 1e9)
             if x:
-                ax1.errorbar(x, y, yerr=e, capsize=3, ls=ls, marker=mk, ms=4, color=STYLE[case]["color"],
+                ax1.errorbar(x, y, yerr=e, capsize=3, ls=ls, marker=mk, ms=4, color=style[case]["color"],
                              label=f"{name} {case}")
         x, y, e = [], [], []
         for s in stars:
@@ -155,7 +150,7 @@ def plot_a1133_a3311(rows, stars, gphi, path):
                 y.append(m)
                 e.append(0 if math.isnan(se) else se)
         if x:
-            ax2.errorbar(x, y, yerr=e, capsize=3, ls=ls, marker="o", ms=4, color=STYLE[case]["color"], label=case)
+            ax2.errorbar(x, y, yerr=e, capsize=3, ls=ls, marker="o", ms=4, color=style[case]["color"], label=case)
     ax1.set_xlabel("γ/Φ0")
     ax1.set_ylabel("GPa")
     ax1.set_title("A1133 and A3311 (mean ± SD over seeds)")
@@ -172,7 +167,7 @@ def plot_a1133_a3311(rows, stars, gphi, path):
     plt.close(fig)
 
 
-def plot_defect(rows, cases, stars, gphi, path):
+def plot_defect(rows, cases, stars, gphi, style, path):
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for case in cases:
         x, y, lo, hi = [], [], [], []
@@ -185,7 +180,7 @@ def plot_defect(rows, cases, stars, gphi, path):
                 hi.append(max(g))
         if x:
             ax.errorbar(x, y, yerr=[np.array(y) - lo, np.array(hi) - y], capsize=3, label=case, ms=4,
-                        **STYLE.get(case, {}))
+                        **style[case])
     ax.set_yscale("log")
     ax.set_xscale("symlog", linthresh=0.05)
     ax.set_xlabel("γ/Φ0")
@@ -202,7 +197,9 @@ def tolerance_cases(rows, run):
     """(tolerance, case name) of the sliding-loading solves, in increasing tolerance (0 = flags)."""
     out = {}
     for c in run["cases"]:
-        if c["contacts"] == "sliding" and c["direction"] == "loading" and c["name"] != "sliding_loading_consistent":
+        study = c.get("tolerance_study", c["contacts"] == "sliding" and c["direction"] == "loading"
+                      and not c["consistent"])
+        if study:
             out[c["cap_tolerance"]] = c["name"]
     return sorted(out.items())
 
@@ -233,53 +230,47 @@ def plot_tolerance(rows, run, stars, gphi, path):
     plt.close(fig)
 
 
-def claim_sections(rows, run, stars, gphi):
-    """The reference study's qualitative claims, checked, in words with numbers."""
-    K = len(run["seeds"])
+def claim_sections(verdicts, run):
+    """The reference study's qualitative claims, as decided by the pipeline (verdicts.json), in words with numbers."""
+    if verdicts is None:
+        return ["Not decided for this run (no `verdicts.json`: run the pipeline again to decide them).", ""]
     lines = []
     # 1. mu = 1: major symmetry, five constants.
+    ms = verdicts["major_symmetry"]
     lines.append("### μ = 1 (frozen): major symmetry and five constants?")
     lines.append("")
     lines.append("| star | γ/Φ0 | defect, prestress on: mean (max) | defect, prestress off: mean (max) | "
                  "(A1133 − A3311)/A1133, on | TI distance, on |")
     lines.append("| --- | --- | --- | --- | --- | --- |")
-    on_all, off_all, rel_all = [], [], []
-    for s in stars:
-        on = [r["major_symmetry_defect"] for r in group(rows, "frozen", s)]
-        off = [r["major_symmetry_defect"] for r in group(rows, "frozen_geometric_off", s)]
-        rel = [(r["A1133"] - r["A3311"]) / r["A1133"] for r in group(rows, "frozen", s)]
-        ti = [r["ti_distance"] for r in group(rows, "frozen", s)]
-        if not on:
-            continue
-        on_all += on
-        off_all += off
-        rel_all += rel
-        m, sd, _ = stats(rel)
-        lines.append(f"| {s} | {gphi[s]:.3g} | {np.mean(on):.2e} ({max(on):.2e}) | "
-                     f"{(np.mean(off) if off else float('nan')):.2e} ({(max(off) if off else float('nan')):.2e}) | "
-                     f"{m:+.2e}{'' if math.isnan(sd) else f' ± {sd:.1e}'} | {np.mean(ti):.2e} |")
+    for x in ms["stars"]:
+        sd = num(x["relative_difference_sd"])
+        lines.append(f"| {x['star']} | {x['gamma_over_phi0']:.3g} | {num(x['defect_on_mean']):.2e} "
+                     f"({num(x['defect_on_max']):.2e}) | {num(x['defect_off_mean']):.2e} ({num(x['defect_off_max']):.2e}) | "
+                     f"{num(x['relative_difference_mean']):+.2e}{'' if math.isnan(sd) else f' ± {sd:.1e}'} | "
+                     f"{num(x['ti_distance_mean']):.2e} |")
     lines.append("")
-    if on_all:
+    if ms["stars"]:
         lines.append(
             f"**Result.** With every contact sticking, the major-symmetry defect ‖A_ijkl − A_klij‖/‖A‖ is at most "
-            f"{max(off_all) if off_all else float('nan'):.1e} without the prestress terms (K symmetric: A is "
-            f"symmetric to round-off) and at most {max(on_all):.1e} (mean {np.mean(on_all):.1e}) with them — the "
-            f"carried tangential force is not derived from a potential, so the prestress terms make A slightly "
-            f"non-symmetric, by about the ratio of contact forces to contact stiffnesses times the strain scale. "
-            f"The sixth constant differs from A1133 by at most {max(abs(x) for x in rel_all):.1e} relative. "
+            f"{num(ms['defect_off_max']):.1e} without the prestress terms (K symmetric: A is "
+            f"symmetric to round-off) and at most {num(ms['defect_on_max']):.1e} (mean {num(ms['defect_on_mean']):.1e}) "
+            f"with them — the carried tangential force is not derived from a potential, so the prestress terms make A "
+            f"slightly non-symmetric, by about the ratio of contact forces to contact stiffnesses times the strain scale. "
+            f"The sixth constant differs from A1133 by at most {num(ms['relative_difference_max']):.1e} relative. "
             + ("Within that accuracy A has major symmetry and five transversely isotropic constants describe it, "
                "as the reference study says"
-               if max(on_all) < 1e-2 and max(abs(x) for x in rel_all) < 1e-2 else
+               if ms["supported"] else
                "That is NOT small: this run does not support the reference study's claim of major symmetry at "
                "mu = 1")
             + " (the TI distance, the part of A that is not transversely isotropic at all, is the finite-size "
               "anisotropy of one packing).")
     lines.append("")
-    # 2. mu = 0.4 loading: A1133 != A3311 beyond the scatter (kept sliding; then iterated, if run).
-    for case in ("sliding_loading", "sliding_loading_consistent"):
-        if any(r["case"] == case for r in rows):
+    # 2. mu of the scene, loading: A1133 != A3311 beyond the scatter (kept sliding; then iterated, if run).
+    for claim in verdicts["loading"]:
+        if claim["stars"]:
+            case = claim["case"]
             what = ("active set iterated per column" if iterated(run, case) else "contacts at the cap kept sliding")
-            lines += loading_claim(rows, case, what, run["friction"], K, stars, gphi)
+            lines += loading_claim(claim, case, what, run["friction"], verdicts["seeds"])
     lines.append("")
     return lines
 
@@ -290,7 +281,7 @@ def iterated(run, case):
     return any(c["name"] == case and c.get("consistent") for c in run["cases"])
 
 
-def loading_claim(rows, case, what, mu, K, stars, gphi):
+def loading_claim(claim, case, what, mu, K):
     """Claim 2 for one sliding-loading case: A1133 - A3311 per packing against the scatter."""
     lines = []
     lines.append(f"### μ = {mu:g}, loading ({what}, `{case}`): A1133 ≠ A3311 beyond the scatter?")
@@ -303,51 +294,30 @@ def loading_claim(rows, case, what, mu, K, stars, gphi):
     lines.append("| star | γ/Φ0 | A1133 (GPa) | A3311 (GPa) | d (GPa): mean ± SD | d / A1133 | SE(d) | SD(A1133) | "
                  "t | n sliding | verdict |")
     lines.append("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
-    verdicts = []
-    for s in stars:
-        g = group(rows, case, s)
-        if not g:
-            continue
-        a13 = stats([r["A1133"] for r in g])
-        a31 = stats([r["A3311"] for r in g])
-        d = stats([r["A1133"] - r["A3311"] for r in g])
-        ns = stats([r["n_sliding"] for r in g])[0]
-        if K > 1 and d[2] > 0:
-            t = d[0] / d[2]
-            q = T95.get(K - 1, 1.96)
-            if abs(t) > q and abs(d[0]) > a13[1]:
-                v = "differ, beyond the scatter of one packing"
-            elif abs(t) > q:
-                v = "differ on average (significant), within one packing's scatter"
-            else:
-                v = "not distinguishable"
-        else:
-            t, v = float("nan"), "no scatter estimate (one packing)"
-        verdicts.append((s, v, d, a13))
-        lines.append(f"| {s} | {gphi[s]:.3g} | {gpa(a13[0], a13[1])} | {gpa(a31[0], a31[1])} | {gpa(d[0], d[1])} | "
-                     f"{d[0] / a13[0]:+.2e} | {sci(d[2] / 1e9)} | {sci(a13[1] / 1e9)} | "
-                     f"{'–' if math.isnan(t) else f'{t:.1f}'} | {ns:.0f} | {v} |")
+    for x in claim["stars"]:
+        t = num(x["t"])
+        lines.append(f"| {x['star']} | {x['gamma_over_phi0']:.3g} | {gpa(x['A1133_mean'], num(x['A1133_sd']))} | "
+                     f"{gpa(x['A3311_mean'], num(x['A3311_sd']))} | {gpa(x['d_mean'], num(x['d_sd']))} | "
+                     f"{x['d_over_A1133']:+.2e} | {sci(num(x['d_se']) / 1e9)} | {sci(num(x['A1133_sd']) / 1e9)} | "
+                     f"{'–' if math.isnan(t) else f'{t:.1f}'} | {x['n_sliding_mean']:.0f} | {x['verdict_text']} |")
     lines.append("")
-    sheared = [x for x in verdicts if gphi[x[0]] > 0]
-    beyond = [x for x in sheared if x[1].startswith("differ, beyond")]
-    signif = [x for x in sheared if x[1].startswith("differ")]
+    n_sheared, n_signif, n_beyond = claim["n_sheared"], claim["n_significant"], claim["n_beyond_scatter"]
     if K < 2:
         lines.append("**Result.** One packing only: the difference cannot be read against the scatter "
                      "(run with `--seeds K`, K ≥ 3).")
-    elif sheared:
+    elif n_sheared:
         lines.append(
-            f"**Result.** At {len(signif)} of the {len(sheared)} sheared star points (γ > 0) the mean of "
-            f"A1133 − A3311 is significantly non-zero at 95% over {K} packings, and at {len(beyond)} of them it "
+            f"**Result.** At {n_signif} of the {n_sheared} sheared star points (γ > 0) the mean of "
+            f"A1133 − A3311 is significantly non-zero at 95% over {K} packings, and at {n_beyond} of them it "
             f"exceeds the packing-to-packing SD of A1133 as well. "
             + (f"This agrees with the reference study's claim (A1133 ≠ A3311 in loading with μ = {mu:g})."
-               if len(beyond) == len(sheared) else
+               if claim["supported"] else
                "The reference study claims A1133 ≠ A3311 beyond the scatter at every sheared state; this run "
                "supports it only where the table says so, and does not elsewhere.")
         )
         lines.append("")
         lines.append("Largest relative differences: " + ", ".join(
-            f"γ/Φ0 = {gphi[s]:.3g}: {d[0] / a13[0]:+.1%}" for s, v, d, a13 in
-            sorted(sheared, key=lambda x: -abs(x[2][0] / x[3][0]))[:3]) + ".")
+            f"γ/Φ0 = {x['gamma_over_phi0']:.3g}: {x['d_over_A1133']:+.1%}" for x in claim["largest"]) + ".")
     lines.append("")
     return lines
 
@@ -477,13 +447,20 @@ def main():
         fail(f"{out_dir}/results.csv has no rows")
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
+    verdicts = None
+    if os.path.exists(os.path.join(out_dir, "verdicts.json")):
+        try:
+            with open(os.path.join(out_dir, "verdicts.json")) as f:
+                verdicts = json.load(f)
+        except (OSError, ValueError) as e:
+            fail(f"{out_dir}/verdicts.json: {e}")
     stars, gphi = star_list(rows)
     present = {r["case"] for r in rows}
-    cases = [c["name"] for c in run["cases"] if c["name"] in present and
-             (c["name"] in MAIN_CASES or c["name"].startswith("probe"))]
-    plot_constants(rows, cases, stars, gphi, os.path.join(fig_dir, "constants.png"))
-    plot_a1133_a3311(rows, stars, gphi, os.path.join(fig_dir, "a1133_a3311.png"))
-    plot_defect(rows, cases, stars, gphi, os.path.join(fig_dir, "symmetry_defect.png"))
+    cases = [c["name"] for c in main_cases(run) if c["name"] in present]
+    style = styles(run)
+    plot_constants(rows, cases, stars, gphi, style, os.path.join(fig_dir, "constants.png"))
+    plot_a1133_a3311(rows, run, stars, gphi, style, os.path.join(fig_dir, "a1133_a3311.png"))
+    plot_defect(rows, cases, stars, gphi, style, os.path.join(fig_dir, "symmetry_defect.png"))
     plot_tolerance(rows, run, stars, gphi, os.path.join(fig_dir, "cap_tolerance.png"))
     path_figs, path_note = path_figures(run, out_dir, fig_dir)
 
@@ -511,14 +488,11 @@ def main():
           "SD/√K). Major-symmetry defect = ‖A_ijkl − A_klij‖/‖A‖; TI distance = ‖A − A_TI‖/‖A‖.", ""]
     L += ["Cases at every star point:", ""]
     for c in run["cases"]:
-        txt = CASE_TEXT.get(c["name"], f"{c['contacts']} {c['direction']}, cap tolerance {c['cap_tolerance']:g}"
-                            + (" (flags only)" if c["cap_tolerance"] == 0 else ""))
-        if c["name"] == "sliding_loading" and c.get("consistent"):  # a run from before the two cases split
-            txt = CASE_TEXT["sliding_loading_consistent"]
+        txt = c.get("description", f"{c['contacts']} {c['direction']}, cap tolerance {c['cap_tolerance']:g}")
         L.append(f"- `{c['name']}`: {txt}")
     L.append("")
     L += ["## The reference study's claims, checked", ""]
-    L += claim_sections(rows, run, stars, gphi)
+    L += claim_sections(verdicts, run)
     L += ["## The triaxial path (first seed)", ""]
     if path_figs:
         L += [f"![{n}](figures/{n})" for n in path_figs] + [""]
@@ -558,7 +532,8 @@ def main():
           "- `results.csv`: one row per seed × star point × case (columns in docs/cli.md \"pipeline\").",
           "- `results.h5`: the same table in `/table/<column>`, every tensor in "
           "`/seed-<s>/star-<k>/<case>/{A, A_mandel}` with the full solve report as attribute `report`, and the "
-          "run's setup as root attribute `run`.",
+          "run's setup as root attribute `run`, the verdicts as root attribute `verdicts`.",
+          "- `verdicts.json`: the claims above as the pipeline decided them (statistics, t-tests, verdicts).",
           "- `seed-<s>/`: the simulation of each packing (checkpoints star-<k>.h5, history.h5, scene.toml).",
           "- `figures/`: the PNG files above.", ""]
     with open(os.path.join(out_dir, "report.md.tmp"), "w") as f:

@@ -267,6 +267,16 @@ Engine make_engine(const Scene& scene, State state) {
   return Engine(scene.engine, std::move(state));
 }
 
+Engine engine_from_checkpoint(const Checkpoint& checkpoint, const std::string& path, double mu) {
+  const Scene scene = parse_scene(checkpoint.meta.scene_text, path + ":/parameters/scene");
+  Engine engine = make_engine(scene, checkpoint.state);
+  if (mu > 0 && mu != checkpoint.state.friction) {
+    engine.set_friction(mu);
+    engine.initialise_forces();
+  }
+  return engine;
+}
+
 bool run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks) {
   State& state = engine.mutable_state();
   while (state.stage_index < static_cast<std::int64_t>(scene.stages.size())) {

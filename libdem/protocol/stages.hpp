@@ -7,6 +7,7 @@
 
 #include "libdem/engine/engine.hpp"
 #include "libdem/engine/observables.hpp"
+#include "libdem/io/checkpoint.hpp"
 #include "libdem/protocol/scene.hpp"
 
 namespace dem {
@@ -47,6 +48,11 @@ struct StageFailure : std::runtime_error {
 
 // Engine settings of the scene, with the state's friction.
 Engine make_engine(const Scene& scene, State state);
+
+// The engine of a checkpoint's own scene (its /parameters/scene, read from `path`), continuing
+// its state; with mu > 0 and not the state's, at friction mu: the same contact forces, the
+// tangential ones re-capped at the new mu (what probes at another friction start from).
+Engine engine_from_checkpoint(const Checkpoint& checkpoint, const std::string& path, double mu = 0);
 
 // Runs from the state's stage_index / stage_step to the end of the scene; false if stopped early.
 bool run_scene(const Scene& scene, Engine& engine, const RunHooks& hooks);

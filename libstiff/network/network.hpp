@@ -1,7 +1,8 @@
 #pragma once
 // The contact network libstiff solves: a read-only snapshot of the particles, the cell and, per
-// touching contact, everything the tangent of libdem's contact law needs (DESIGN.md "One contact
-// law, two uses"). Built from a dem::State, from a checkpoint, or in code (lattices, importers).
+// touching contact, everything the tangent of libdem's contact law needs (the law itself is
+// libdem's, so the stiffness is the tangent of the forces the DEM computes). Built from a
+// dem::State, from a checkpoint, or in code (lattices, importers).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "libdem/contact/contact_law.hpp"
 #include "libdem/core/state.hpp"
 #include "libdem/core/vec.hpp"
+#include "libdem/io/checkpoint.hpp"
 
 namespace stiff {
 
@@ -71,8 +73,8 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
 
 // Which contacts count as sliding (at the Coulomb cap) in a network: by default the checkpoint's
 // per-contact flag, as the DEM left it. After a relaxation that flag is noisy: a contact that slid
-// on the path and relaxed to just below the cap is flagged sticking (on the 1k triaxial scene the
-// flagged fraction at star points varied from 0 to 0.3 between equivalent runs). With
+// on the path and relaxed to just below the cap is flagged sticking, and the flagged fraction
+// varies widely between equivalent runs. With
 // `cap_tolerance` > 0 every contact with |f_T| >= (1 - cap_tolerance) mu f_N (and K_T > 0, f_T != 0)
 // is marked sliding as well (flags are only added, never removed). Returns how many contacts are
 // marked sliding afterwards. docs/stiffness.md "Which contacts are at the cap".
@@ -82,8 +84,17 @@ struct CapCount {
 };
 CapCount mark_sliding_at_cap(ContactNetwork& network, double cap_tolerance);
 
-// From a libdem checkpoint (dem::read_checkpoint): the law is Hertz–Mindlin of the checkpoint's
-// material with the state's current friction. Errors name the file.
+// A libdem checkpoint and the contact network of its state. The law (and so the network's
+// friction) is Hertz–Mindlin of the checkpoint's material at friction `mu` (0: the state's own);
+// forces and sliding flags are the state's as stored. Errors name the file.
+struct CheckpointNetwork {
+  dem::Checkpoint checkpoint;  // state and metadata (material, star point, scene)
+  dem::HertzMindlin law;
+  ContactNetwork network;
+};
+CheckpointNetwork read_checkpoint_network(const std::string& checkpoint_path, double mu = 0);
+
+// Only the network, at the state's friction.
 ContactNetwork read_network(const std::string& checkpoint_path);
 
 }  // namespace stiff

@@ -2,19 +2,25 @@
 // HDF5 checkpoint reader.
 #include <stdexcept>
 
-#include "libdem/io/checkpoint.hpp"
 #include "libstiff/network/network.hpp"
 
 namespace stiff {
 
-ContactNetwork read_network(const std::string& checkpoint_path) {
-  const dem::Checkpoint cp = dem::read_checkpoint(checkpoint_path);
-  const dem::HertzMindlin law = dem::HertzMindlin::of(cp.meta.material, cp.state.friction);
+CheckpointNetwork read_checkpoint_network(const std::string& checkpoint_path, double mu) {
+  CheckpointNetwork out;
+  out.checkpoint = dem::read_checkpoint(checkpoint_path);
+  const dem::Checkpoint& cp = out.checkpoint;
+  out.law = dem::HertzMindlin::of(cp.meta.material, mu > 0 ? mu : cp.state.friction);
   try {
-    return network_from_state(cp.state, law);
+    out.network = network_from_state(cp.state, out.law);
   } catch (const std::exception& e) {
     throw std::runtime_error(checkpoint_path + ": " + e.what());
   }
+  return out;
+}
+
+ContactNetwork read_network(const std::string& checkpoint_path) {
+  return read_checkpoint_network(checkpoint_path).network;
 }
 
 }  // namespace stiff

@@ -63,9 +63,34 @@ with h5py.File(os.path.join(out, "results.h5"), "r") as h:
     assert h["seed-5/star-2/sliding_loading/A_mandel"].shape == (6, 6)
     assert h["seed-6/star-0/frozen/A"].shape == (3, 3, 3, 3)
     assert "run" in h.attrs and "report" in h["seed-5/star-1/frozen"].attrs
+    h5_verdicts = json.loads(h.attrs["verdicts"])
+# The claims are decided by the pipeline (verdicts.json), the report only formats them.
+with open(os.path.join(out, "verdicts.json")) as f:
+    verdicts = json.load(f)
+assert verdicts == h5_verdicts
+assert verdicts["seeds"] == len(seeds)
+ms = verdicts["major_symmetry"]
+assert [x["star"] for x in ms["stars"]] == list(range(stars)), ms
+assert ms["defect_off_max"] < 1e-8 and ms["supported"] == (ms["defect_on_max"] < 1e-2 and
+                                                           ms["relative_difference_max"] < 1e-2), ms
+assert [c["case"] for c in verdicts["loading"]] == ["sliding_loading", "sliding_loading_consistent"], verdicts
+names = {"beyond_scatter", "significant", "not_distinguishable"}
+for claim in verdicts["loading"]:
+    assert [x["star"] for x in claim["stars"]] == list(range(stars)), claim
+    for x in claim["stars"]:
+        assert x["verdict"] in names and x["t95"] == 12.71, x  # two packings: 1 degree of freedom
+        assert (abs(x["t"]) > x["t95"]) == (x["verdict"] != "not_distinguishable"), x
+        assert x["verdict_text"].startswith("differ") == (x["verdict"] != "not_distinguishable"), x
+        assert x["verdict"] != "beyond_scatter" or abs(x["d_mean"]) > x["A1133_sd"], x
+    sheared = [x for x in claim["stars"] if x["gamma_over_phi0"] > 0]
+    assert claim["n_sheared"] == len(sheared) >= stars - 2, claim
+    assert claim["n_beyond_scatter"] == sum(x["verdict"] == "beyond_scatter" for x in sheared), claim
 report = open(os.path.join(out, "report.md")).read()
 for k in range(stars):
     assert f"\n| {k} | " in report, f"star {k} missing from report.md"
+for claim in verdicts["loading"]:
+    for x in claim["stars"]:
+        assert f"| {x['verdict_text']} |" in report, (claim["case"], x)
 for text in ["μ = 1 (frozen)", "A1133 ≠ A3311", "accuracy hook", "## Timing", "figures/constants.png",
              "(contacts at the cap kept sliding, `sliding_loading`)",
              "(active set iterated per column, `sliding_loading_consistent`)"]:

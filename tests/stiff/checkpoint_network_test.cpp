@@ -29,7 +29,20 @@ TEST(CheckpointNetwork, ReadBackEqualsTheStateAndSolvesTheSame) {
   dem::write_checkpoint(path, s, dem::Observables{}, meta);
   const stiff::ContactNetwork a = stiff::network_from_state(s, law);
   const stiff::ContactNetwork b = stiff::read_network(path);
+  // At another mu: the checkpoint's metadata, the law and the network's cap at that mu, the
+  // stored forces and flags unchanged.
+  const stiff::CheckpointNetwork at1 = stiff::read_checkpoint_network(path, 1.0);
   std::filesystem::remove(path);
+  EXPECT_EQ(at1.checkpoint.meta.label, "stiff-test");
+  EXPECT_EQ(at1.checkpoint.state.friction, 0.4);
+  EXPECT_EQ(at1.law.friction, 1.0);
+  EXPECT_EQ(at1.network.friction, 1.0);
+  EXPECT_EQ(at1.law.effective_modulus, dem::HertzMindlin::of(meta.material, 1.0).effective_modulus);
+  ASSERT_EQ(at1.network.n_contacts(), a.n_contacts());
+  for (std::size_t c = 0; c < a.n_contacts(); ++c) {
+    EXPECT_EQ(a.sliding[c], at1.network.sliding[c]);
+    EXPECT_EQ((a.tangential_force[c] - at1.network.tangential_force[c]).norm(), 0.0);
+  }
   ASSERT_EQ(a.n_contacts(), b.n_contacts());
   EXPECT_EQ(b.friction, 0.4);
   for (std::size_t c = 0; c < a.n_contacts(); ++c) {
