@@ -157,11 +157,7 @@ sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, do
   row_major(cell_increment, in.cell_increment);
   row_major(cell_increment * s.cell.H.inverse() * dt, in.dH_Hinv_dt);
   in.dt = dt;
-  // The products the contact law forms, formed the same way (left to right).
-  in.normal_force_factor = (4.0 / 3.0) * law.effective_modulus;
-  in.normal_stiffness_factor = 2.0 * law.effective_modulus;
-  in.tangential_stiffness_factor = 8.0 * law.effective_shear_modulus;
-  in.friction = law.friction;
+  in.law = law.factors();
   return in;
 }
 

@@ -4,15 +4,18 @@
 // compiled once per instruction set (pair_sweep_scalar.cpp, _avx2.cpp, _avx512.cpp), selected at
 // run time by the CPU's features.
 //
-// Deliberately free of Eigen and of the standard library: a TU compiled with -mavx512f must not
-// define any inline function that another TU also defines (the linker keeps one copy, maybe the
-// AVX-512 one, and a CPU without AVX-512 would then fault in, say, an Eigen operator).
+// Deliberately free of Eigen and of the standard library, as the law's headers it includes are:
+// a TU compiled with -mavx512f must not define any inline function that another TU also defines
+// (the linker keeps one copy, maybe the AVX-512 one, and a CPU without AVX-512 would then fault
+// in, say, an Eigen operator).
 //
 // Every kernel computes the same operations in the same order on each pair (no FMA contraction,
 // IEEE division and square root in every lane), so the scalar, AVX2 and AVX-512 kernels give
 // bitwise the same pair forces, history and virial: which one the CPU selects changes the speed,
 // never the result.
 #include <cstdint>
+
+#include "libdem/contact/hertz_mindlin.hpp"
 
 namespace dem::sweep {
 
@@ -67,13 +70,8 @@ struct Input {
   double cell_increment[9];   // dH = H_end - H_start
   double dH_Hinv_dt[9];       // dH H^-1 dt
   double dt;
-  // The law's constants, each a product formed once exactly as the contact law forms it:
-  // f_N = (normal_force_factor * a) * delta, K_N = normal_stiffness_factor * a,
-  // K_T = tangential_stiffness_factor * a, with a = sqrt(R* delta).
-  double normal_force_factor;         // (4/3) E*
-  double normal_stiffness_factor;     // 2 E*
-  double tangential_stiffness_factor; // 8 G*
-  double friction;                    // mu
+  // The law's constants, each a product formed once (HertzMindlin::factors).
+  HertzMindlinFactors law;
 };
 
 // What one range of pairs gives back: the virial, (a, b) at 3a + b, the sum of (|l| F_a) n_b

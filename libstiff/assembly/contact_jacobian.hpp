@@ -1,7 +1,8 @@
 #pragma once
 // Exact first derivatives of one contact's generalised forces, as libdem's force routine
-// (forces.cpp, contact_law.hpp) computes them over a quasi-static increment, at a fixed contact
-// and slip state. docs/stiffness.md derives every term.
+// computes them over a quasi-static increment, at a fixed contact and slip state: the lever
+// arms, the slip and the twist are the law's own templates (libdem/contact/kinematics.hpp) on
+// doubles, the stiffnesses the network's from HertzMindlin. docs/stiffness.md derives every term.
 //
 // The contact's residual: force F = f_N n + f_T on j (and -F on i), torques
 // T_i = -a_i n x F and T_j = -a_j n x F with lever arms a = R - delta/2. Over an increment it is
@@ -36,7 +37,7 @@ ContactJacobian contact_jacobian(const ContactNetwork& network, std::size_t c, C
 
 // Plastic multiplier rate of a contact at the cap for a relative motion (dl, theta_i, theta_j):
 // lambda = s . df_T,trial - mu df_N = -K_T s . slip + mu K_N n . dl. It keeps sliding when
-// lambda >= 0 and sticks when lambda < 0 (STIFFNESS-NOTES.md "Sliding contacts"); the geometric
+// lambda >= 0 and sticks when lambda < 0 (docs/stiffness.md, sliding contacts); the geometric
 // parts of df_T are perpendicular to s and do not enter.
 double plastic_multiplier_rate(const ContactNetwork& network, std::size_t c, const Vec3& dl,
                                const Vec3& theta_i, const Vec3& theta_j);

@@ -1,41 +1,26 @@
 #pragma once
-// The contact law on W pairs at once, written once over a "pack" P (pack_scalar.hpp,
-// pack_avx2.hpp, pack_avx512.hpp): P::D holds W doubles, one pair per lane. Included only by
-// the pair_sweep_*.cpp, each compiled for its instruction set.
+// The pair sweep on W pairs at once over a "pack" P (pack_scalar.hpp, pack_avx2.hpp,
+// pack_avx512.hpp): P::D holds W doubles, one pair per lane. Included only by the
+// pair_sweep_*.cpp, each compiled for its instruction set.
 //
-// The arithmetic is contact_law.hpp's (HertzMindlin, carry_tangential, tangential_update),
-// operation by operation in the same order, with the normal formed as l * (1 / r) (libstiff's
-// network forms it so too), so every lane computes what the scalar law computes. What differs is control flow: all lanes run every branch of the law and keep their
-// own by select() —
+// The law is not here: pairs_at moves the data (loads, transposes, stores, the gather's record,
+// idle packs, the skin marks, the virial) and calls the contact law's templates
+// (libdem/contact/hertz_mindlin.hpp, kinematics.hpp) on P, the same expressions the scalar law
+// and libstiff instantiate on doubles, so every lane computes what the scalar law computes.
+// What differs is control flow: all lanes run every branch of the law and keep their own by
+// select() —
 //   - a pair not touching computes garbage (NaN from the square root of a negative overlap)
 //     and stores the zeros the law's early return would have stored;
 //   - a new contact (no stored normal) computes a carry of a zero force and discards it;
-//   - the twist's cosine and sine: the series for |twist| < 1e-3 in every lane; a lane beyond
-//     it (never in a quasi-static run) takes std::cos / std::sin from one scalar fix-up.
+//   - the twist's cosine and sine: the series in every lane, a lane beyond its range (never in
+//     a quasi-static run) from one scalar fix-up (carry_tangential).
 // Templates only (every instantiation involves an anonymous-namespace pack, so none is shared
 // between the differently compiled TUs).
 #include "libdem/force/pair_sweep.hpp"
 #include "libdem/force/simd/pack_scalar.hpp"
-#include "libdem/contact/twist_series.hpp"
 
 namespace dem::sweep {
 
-template <class P>
-struct V3 {
-  typename P::D x, y, z;
-};
-
-template <class P> inline V3<P> operator+(const V3<P>& a, const V3<P>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-template <class P> inline V3<P> operator-(const V3<P>& a, const V3<P>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-template <class P> inline V3<P> scaled(typename P::D s, const V3<P>& a) { return {s * a.x, s * a.y, s * a.z}; }
-template <class P> inline V3<P> scaled(const V3<P>& a, typename P::D s) { return {a.x * s, a.y * s, a.z * s}; }
-template <class P> inline typename P::D dot(const V3<P>& a, const V3<P>& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-template <class P> inline V3<P> cross(const V3<P>& a, const V3<P>& b) {
-  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
-}
-template <class P> inline V3<P> select(typename P::M m, const V3<P>& a, const V3<P>& b) {
-  return {P::select(m, a.x, b.x), P::select(m, a.y, b.y), P::select(m, a.z, b.z)};
-}
 template <class P> inline V3<P> load3(const double* p) {
   V3<P> v;
   P::load3(p, v.x, v.y, v.z);
@@ -59,19 +44,17 @@ struct M3 {
   }
 };
 
-// The increment's constants in every lane, made once per sweep into locals: stores through the
-// output arrays could alias an Input, never these.
+// The increment's constants and the law's in every lane, made once per sweep into locals: stores
+// through the output arrays could alias an Input, never these.
 template <class P>
 struct Constants {
   M3<P> H, cell_increment, dH_Hinv_dt;
-  typename P::D dt, half_dt, normal_force_factor, normal_stiffness_factor,
-      tangential_stiffness_factor, friction, zero, half, one, inv6, inv24, inv120;
+  typename P::D dt, half_dt, zero, half;
+  HertzMindlinLaw<P> law;
   static Constants of(const Input& in) {
-    return {M3<P>::of(in.H), M3<P>::of(in.cell_increment), M3<P>::of(in.dH_Hinv_dt),
-            P::set1(in.dt), P::set1(0.5 * in.dt), P::set1(in.normal_force_factor),
-            P::set1(in.normal_stiffness_factor), P::set1(in.tangential_stiffness_factor),
-            P::set1(in.friction), P::set1(0.0), P::set1(0.5), P::set1(1.0),
-            P::set1(twist_series_inv6), P::set1(twist_series_inv24), P::set1(twist_series_inv120)};
+    return {M3<P>::of(in.H),     M3<P>::of(in.cell_increment), M3<P>::of(in.dH_Hinv_dt),
+            P::set1(in.dt),      P::set1(0.5 * in.dt),         P::set1(0.0),
+            P::set1(0.5),        HertzMindlinLaw<P>::of(in.law)};
   }
 };
 
@@ -81,37 +64,6 @@ struct Maxima {
   typename P::D kn_max, kt_max;
   std::int64_t skipped = 0;  // idle packs skipped (not a maximum: a count)
 };
-
-// carry_tangential() (contact_law.hpp) in every lane, including the exact zero twist test.
-template <class P>
-inline V3<P> carry(const Constants<P>& c, const V3<P>& ft, const V3<P>& n_old, const V3<P>& n_new,
-                   typename P::D twist) {
-  using D = typename P::D;
-  const V3<P> k = cross(n_old, n_new);
-  const D cosine = dot(n_old, n_new);
-  V3<P> f = (scaled(ft, cosine) + cross(k, ft)) + scaled(k, dot(k, ft) / (c.one + cosine));
-  f = f - scaled(n_new, dot(n_new, f));
-  const D t2 = twist * twist;
-  D ct = (c.one - c.half * t2) + t2 * t2 * c.inv24;
-  D st = twist * ((c.one - t2 * c.inv6) + t2 * t2 * c.inv120);
-  const typename P::M turns = P::ne(twist, c.zero);
-  const typename P::M large = P::but_not(turns, P::lt(t2, P::set1(1e-6)));
-  if (P::any(large)) [[unlikely]] {
-    double tw[P::W], cs[P::W], sn[P::W];
-    P::to_array(twist, tw);
-    P::to_array(ct, cs);
-    P::to_array(st, sn);
-    for (int l = 0; l < P::W; ++l)
-      if ((P::bits(large) >> l) & 1u) {
-        cs[l] = __builtin_cos(tw[l]);
-        sn[l] = __builtin_sin(tw[l]);
-      }
-    ct = P::load(cs);
-    st = P::load(sn);
-  }
-  const V3<P> twisted = scaled(f, ct) + scaled(cross(n_new, f), st);
-  return select<P>(turns, twisted, f);
-}
 
 // The Love–Weber virial of a range of pairs in eight interleaved partial sums ("virtual lanes"):
 // pair begin + 8 q + l of the range's whole octets goes to lane l, and the pairs after the last
@@ -166,21 +118,19 @@ inline void separation(const Input& in, const Constants<P>& c, std::int64_t k, G
   P::shift3(in.shift, k, shift.x, shift.y, shift.z);
   g.ds = (V3<P>{g.gj[0], g.gj[1], g.gj[2]} + shift) - V3<P>{g.gi[0], g.gi[1], g.gi[2]};
   g.l = c.H * g.ds;
-  g.r = P::sqrt(dot(g.l, g.l));
-  g.overlap = (g.gi[3] + g.gj[3]) - g.r;
+  g.r = contact_distance<P>(g.l);
+  g.overlap = contact_overlap<P>(g.gi[3], g.gj[3], g.r);
   g.touching = P::gt(g.overlap, c.zero);
 }
 
 // The rest: normal, Hertz force and stiffness (NaN where not touching: discarded by the callers).
 template <class P>
 inline void contact(const Constants<P>& c, Geometry<P>& g) {
-  const typename P::D Ri = g.gi[3], Rj = g.gj[3];
-  // One division for the three components (the divider is the sweep's narrowest unit).
-  g.n = scaled(g.l, c.one / g.r);
-  g.R_eff = Ri * Rj / (Ri + Rj);
-  g.a = P::sqrt(g.R_eff * g.overlap);
-  g.f_N = c.normal_force_factor * g.a * g.overlap;
-  g.K_N = c.normal_stiffness_factor * g.a;
+  g.n = contact_normal<P>(g.l, g.r);
+  g.R_eff = effective_radius<P>(g.gi[3], g.gj[3]);
+  g.a = contact_radius<P>(g.overlap, g.R_eff);
+  g.f_N = c.law.normal_force(g.a, g.overlap);
+  g.K_N = c.law.normal_stiffness(g.a);
 }
 
 template <class P>
@@ -280,39 +230,32 @@ inline void pairs_at(const Input& in, const Constants<P>& c, std::int64_t k, Max
   }
   if constexpr (Friction) {
     const V3<P> n_old = load3<P>(in.history_normal + 3 * k);
-    const M has_history = P::gt(dot(n_old, n_old), c.zero);
-    const D K_T = c.tangential_stiffness_factor * g.a;
+    const D K_T = c.law.tangential_stiffness(g.a);
     D vi[4], vj[4];
     P::columns(in.grain + 4, in.grain_stride, in.first + k, vi);
     P::columns(in.grain + 4, in.grain_stride, in.second + k, vj);
     const V3<P> v_i{vi[0], vi[1], vi[2]}, v_j{vj[0], vj[1], vj[2]};
     const V3<P> v_rel = v_j - v_i;
-    V3<P> dl;
+    V3<P> dl;  // the branch's change: the cell's deformation of the old branch, and the motion
     if constexpr (CellMoves) dl = (c.cell_increment * g.ds - c.dH_Hinv_dt * v_rel) + scaled(c.dt, v_rel);
     else dl = scaled(c.dt, v_rel);
-    const D arm_i = g.gi[3] - c.half * g.overlap, arm_j = g.gj[3] - c.half * g.overlap;
     D wi[4], wj[4];
     P::columns(in.grain + 8, in.grain_stride, in.first + k, wi);
     P::columns(in.grain + 8, in.grain_stride, in.second + k, wj);
     const V3<P> w_i{wi[0], wi[1], wi[2]}, w_j{wj[0], wj[1], wj[2]};
-    const V3<P> spin = scaled(arm_i, w_i) + scaled(arm_j, w_j);
-    const V3<P> slip = dl - scaled(c.dt, cross(spin, n));
-    const D twist = c.half_dt * dot(w_i + w_j, n);
+    const V3<P> slip = contact_slip<P>(dl, n, lever_arm<P>(g.gi[3], g.overlap), w_i,
+                                       lever_arm<P>(g.gj[3], g.overlap), w_j, c.dt);
+    const D twist = contact_twist<P>(w_i, w_j, n, c.half_dt);
     const V3<P> ft_old = load3<P>(in.tangential_force + 3 * k);
-    V3<P> ft = select<P>(has_history, carry(c, ft_old, n_old, n, twist), none);
-    ft = ft - scaled(K_T, slip - scaled(n, dot(n, slip)));
-    const D limit = c.friction * g.f_N;
-    const D mag2 = dot(ft, ft);
-    const M sliding = P::both(touching, P::gt(mag2, limit * limit));
-    if (P::any(sliding)) ft = select<P>(sliding, scaled(ft, limit / P::sqrt(mag2)), ft);
+    M sliding;
+    const V3<P> ft = c.law.tangential_update(ft_old, n_old, n, twist, g.f_N, K_T, slip, touching, sliding);
     F = F + ft;
     store3(in.tangential_force + 3 * k, select<P>(touching, ft, none));
     store3(in.history_normal + 3 * k, select<P>(touching, n, none));
     P::store_flags(in.sliding + k, sliding);
     sums.kt_max = P::max(sums.kt_max, P::select(touching, K_T, c.zero));
     // What the gather reads of the pair, in one 64-byte record: F, n x F, delta / 2 (pair_sweep.hpp;
-    // the half is the one the lever arms above were formed with: the gather's arm R - delta / 2
-    // is then bitwise theirs).
+    // 0.5 delta as lever_arm forms it: the gather's arm R - delta / 2 is then bitwise the slip's).
     const V3<P> m = select<P>(touching, cross(n, F), none);
     const V3<P> Fk = select<P>(touching, F, none);
     const D record[8] = {Fk.x, Fk.y, Fk.z, m.x, m.y, m.z, c.half * g.overlap, c.zero};
