@@ -78,8 +78,8 @@ State& Engine::mutable_state() {
 }
 
 void Engine::rebuild_pairs() {
-  workspace_.grain_current = false;  // the build wraps positions into the cell
-  workspace_.forget_pairs();         // and lists other pairs
+  workspace_.grain_outdated();  // the build wraps positions into the cell
+  workspace_.forget_pairs();    // and lists other pairs
   PairList fresh = build_pairs(state_.particles, state_.cell, settings_.skin);
   if (!state_.history.empty()) state_.history = transfer_history(state_.pairs, state_.history, fresh);
   state_.pairs = std::move(fresh);
@@ -262,7 +262,7 @@ double Engine::kick_and_drift(double dt, const Mat3& H_inv, double& max_speed2) 
       max_disp2 = std::max(max_disp2, m.moved2);
       max_speed2 = std::max(max_speed2, m.speed2);
     }
-    workspace_.grain_current = true;
+    workspace_.grain_written();
     return max_disp2;
   }
 #pragma omp parallel for schedule(static) reduction(max : max_disp2) if (n > parallel_threshold)
@@ -318,22 +318,20 @@ void Engine::fire_mix() {
   }
 }
 
-// What lets the force routine skip idle packs (ForceWorkspace::skip_idle): a bound on how much
-// any listed pair's surface gap changed in this step. The branch l = H (s_j + shift - s_i)
+// What lets the force routine skip idle packs (ForceWorkspace::skip_idle_packs): a bound on how
+// much any listed pair's surface gap changed in this step. The branch l = H (s_j + shift - s_i)
 // changes by dt (v_j - v_i) + dt D l_old (H_new = (I + dt D) H_old, and the drift moves H s by
 // dt v), so |delta |l|| <= dt (2 v_max + |D|_F |l_old|), with |l_old| below the list's cut-off
 // plus twice the skin (a listed pair drifts apart by less than that before a rebuild). Doubled,
 // plus a little, for the rounding of the distances compared. Unknown speeds (the damped drift):
 // no skipping.
 void Engine::update_gap_budget(double dt, const Mat3& D, double max_speed2) {
-  workspace_.skip_idle = settings_.skip_idle_packs && law_.friction > 0.0 && std::isfinite(max_speed2);
-  if (!workspace_.skip_idle) {
-    workspace_.idle.clear();  // this step's motion is not in the budget
-    return;
-  }
+  const bool skip = settings_.skip_idle_packs && law_.friction > 0.0 && std::isfinite(max_speed2);
+  workspace_.skip_idle_packs(skip);  // off: this step's motion is not in the budget
+  if (!skip) return;
   const double reach = 2.0 * state_.pairs.max_radius + 2.0 * state_.pairs.skin;
   const double bound = dt * (2.0 * std::sqrt(max_speed2) + D.norm() * reach);
-  workspace_.gap_budget += 2.0 * bound + 1e-12 * reach;
+  workspace_.widen_gap_budget(2.0 * bound + 1e-12 * reach);
 }
 
 void Engine::step(const ServoTargets& servo) { advance(servo_strain_rate(servo, stress_)); }
@@ -342,15 +340,15 @@ void Engine::step(const Mat3& velocity_gradient) { advance(velocity_gradient); }
 
 StepPhases Engine::phases() const {
   StepPhases p = phases_;
-  p.sweep = workspace_.sweep_seconds;
-  p.gather = workspace_.gather_seconds;
+  p.sweep = workspace_.sweep_seconds();
+  p.gather = workspace_.gather_seconds();
   return p;
 }
 
 void Engine::advance(const Mat3& D) {
   using Clock = std::chrono::steady_clock;
   const bool timed = settings_.time_phases;
-  workspace_.time_phases = timed;
+  workspace_.time_phases(timed);
   auto lap = [timed, last = timed ? Clock::now() : Clock::time_point{}](double& into) mutable {
     if (!timed) return;
     const auto now = Clock::now();

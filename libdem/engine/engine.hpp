@@ -31,7 +31,7 @@ struct EngineSettings {
   double fixed_time_step = 0;     // > 0: use this dt instead (benchmarks against other codes)
   double floor_overlap = 1e-4;    // k_max is at least K_N at this overlap / (2 R_min): the gas's dt
   // Skip the pair sweep's idle packs while the motion cannot have closed their gaps
-  // (ForceWorkspace::skip_idle): the same results, less work. False for a test's reference.
+  // (ForceWorkspace::skip_idle_packs): the same results, less work. False for a test's reference.
   bool skip_idle_packs = true;
   bool time_phases = false;       // accumulate StepPhases (a benchmark's breakdown)
 };

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include "libdem/force/pair_sweep.hpp"
+#include "libdem/force/workspace.hpp"
 #include "libdem/parallel/reduce.hpp"
 #include "libdem/parallel/team.hpp"
 
@@ -17,15 +18,47 @@
 
 namespace dem {
 
-double* grain_records(ForceWorkspace& workspace, std::size_t n, bool friction) {
+ForceWorkspace::ForceWorkspace() : contents_(std::make_unique<Contents>()) {}
+ForceWorkspace::~ForceWorkspace() = default;
+ForceWorkspace::ForceWorkspace(const ForceWorkspace& o) : contents_(std::make_unique<Contents>(*o.contents_)) {}
+ForceWorkspace& ForceWorkspace::operator=(const ForceWorkspace& o) {
+  *contents_ = *o.contents_;
+  return *this;
+}
+// A moved-from workspace stays usable (its contents emptied, not gone).
+ForceWorkspace::ForceWorkspace(ForceWorkspace&& o) : contents_(std::make_unique<Contents>(std::move(*o.contents_))) {}
+ForceWorkspace& ForceWorkspace::operator=(ForceWorkspace&& o) {
+  *contents_ = std::move(*o.contents_);
+  return *this;
+}
+
+void ForceWorkspace::grain_written() { contents_->grain_current = true; }
+void ForceWorkspace::grain_outdated() { contents_->grain_current = false; }
+void ForceWorkspace::forget_pairs() {
+  contents_->idle.clear();
+  contents_->schedule_offset.clear();
+  contents_->partition.threads = 0;
+}
+void ForceWorkspace::skip_idle_packs(bool on) {
+  contents_->skip_idle = on;
+  if (!on) contents_->idle.clear();  // the motion from here is not in the budget
+}
+void ForceWorkspace::widen_gap_budget(double gap_change) { contents_->gap_budget += gap_change; }
+void ForceWorkspace::time_phases(bool on) { contents_->time_phases = on; }
+double ForceWorkspace::sweep_seconds() const { return contents_->sweep_seconds; }
+double ForceWorkspace::gather_seconds() const { return contents_->gather_seconds; }
+
+namespace {
+
+using Workspace = ForceWorkspace::Contents;
+using PairRecord = Workspace::PairRecord;
+
+double* grain_records(Workspace& workspace, std::size_t n, bool friction) {
   workspace.grain.resize((n * static_cast<std::size_t>(grain_stride(friction)) + 7) / 8);
   return workspace.grain.empty() ? nullptr : workspace.grain.data()->v;
 }
 
-namespace {
-
-
-
+const std::vector<std::int64_t>& thread_blocks(const State& state, Workspace& workspace, int threads);
 void resize_pair_forces(PairForces& pf, std::size_t n) {
   pf.deferred = false;
   pf.force.resize(n);
@@ -95,7 +128,7 @@ void row_major(const Mat3& m, double* out) {
 
 // The sweep's per-particle records (sweep::Input::grain): copies of the particle arrays, so
 // every value the kernels read is the same double.
-int fill_grain_records(const Particles& p, bool friction, ForceWorkspace& workspace) {
+int fill_grain_records(const Particles& p, bool friction, Workspace& workspace) {
   const int stride = grain_stride(friction);
   const std::int64_t n = static_cast<std::int64_t>(p.size());
   double* g = grain_records(workspace, p.size(), friction);
@@ -116,19 +149,19 @@ int fill_grain_records(const Particles& p, bool friction, ForceWorkspace& worksp
   return stride;
 }
 
-ForceWorkspace::ListKey list_key(const State& state) {
+Workspace::ListKey list_key(const State& state) {
   const PairList& list = state.pairs;
   return {list.adjacency.data(), list.size(), list.adjacency.size(), state.particles.size()};
 }
 
 // Whether the workspace holds the gather's schedule for the list in `state`.
-bool schedule_made(const State& state, const ForceWorkspace& w) {
+bool schedule_made(const State& state, const Workspace& w) {
   return w.schedule_of == list_key(state) && !w.schedule_offset.empty();
 }
 
 sweep::Input sweep_input(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                         State& s, ForceWorkspace& workspace, bool friction) {
-  std::vector<ForceWorkspace::PairRecord>& records = workspace.record;
+                         State& s, Workspace& workspace, bool friction) {
+  std::vector<PairRecord>& records = workspace.record;
   Particles& p = s.particles;
   PairForces& f = s.pair_forces;
   ContactHistory& h = s.history;
@@ -227,7 +260,7 @@ Mat3 virial_in_kernel_order(const State& state) {
 // virial_in_kernel_order() does, so the stress is bitwise the same for any thread count and any
 // kernel.
 ForceSummary pair_pass(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                       State& state, ForceWorkspace& workspace, bool friction, bool defer_pair_forces) {
+                       State& state, Workspace& workspace, bool friction, bool defer_pair_forces) {
   sweep::Input in = sweep_input(law, cell_increment, dt, state, workspace, friction);
   if (defer_pair_forces) in.force = in.normal = in.normal_force = in.overlap = in.distance = nullptr;
   // Idle packs may be skipped only when their pair forces are not written (deferred) and their
@@ -316,7 +349,7 @@ void lockstep(const PairList& list, std::size_t n, Keep keep, std::vector<std::i
 // The gather's schedules (sweep::GatherInput::schedule, core_schedule) for the list in `state`,
 // if not made yet, from the records the sweep just wrote: the pairs whose record is zeros now are
 // the skin, and no group has seen one of them touch yet.
-void ensure_schedule(const State& state, const std::vector<ForceWorkspace::PairRecord>& records, ForceWorkspace& w) {
+void ensure_schedule(const State& state, const std::vector<PairRecord>& records, Workspace& w) {
   if (schedule_made(state, w)) return;
   const PairList& list = state.pairs;
   const std::size_t n = state.particles.size();
@@ -338,8 +371,8 @@ void ensure_schedule(const State& state, const std::vector<ForceWorkspace::PairR
 // the same for any thread count. Pairs not touching contribute exact zeros (F and n x F are
 // zero), which leave the sums bitwise unchanged: no branch on the overlap is needed.
 template <bool Friction>
-void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records, const double* kick_factor,
-            ForceWorkspace& workspace) {
+void gather(State& state, const std::vector<PairRecord>& records, const double* kick_factor,
+            Workspace& workspace) {
   const std::int32_t* adjacency_offset = state.pairs.adjacency_offset.data();
   const std::int32_t* adjacency = state.pairs.adjacency.data();
   const Vec3* pair_force = state.pair_forces.force.data();
@@ -399,12 +432,12 @@ void gather(State& state, const std::vector<ForceWorkspace::PairRecord>& records
 // One kernel per scene kind, chosen once: a frictionless scene never touches history or spins.
 template <bool Friction>
 ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, double dt,
-                      State& state, ForceWorkspace& workspace, bool defer_pair_forces, const double* kick_factor) {
+                      State& state, Workspace& workspace, bool defer_pair_forces, const double* kick_factor) {
   // Every slot is written by pass 1 before pass 2 reads it, but the last: a zero record, which
   // the gather's schedule pads with.
   if constexpr (Friction) {
     workspace.record.resize(state.pairs.size() + 1);
-    workspace.record.back() = ForceWorkspace::PairRecord{};
+    workspace.record.back() = PairRecord{};
   }
   using Clock = std::chrono::steady_clock;
   const auto t0 = workspace.time_phases ? Clock::now() : Clock::time_point{};
@@ -418,11 +451,9 @@ ForceSummary evaluate(const HertzMindlin& law, const Mat3& cell_increment, doubl
   return s;
 }
 
-}  // namespace
-
-const std::vector<std::int64_t>& thread_blocks(const State& state, ForceWorkspace& workspace, int threads) {
-  ForceWorkspace::Partition& p = workspace.partition;
-  const ForceWorkspace::ListKey key = list_key(state);
+const std::vector<std::int64_t>& thread_blocks(const State& state, Workspace& workspace, int threads) {
+  Workspace::Partition& p = workspace.partition;
+  const Workspace::ListKey key = list_key(state);
   if (p.threads != threads || !(p.of == key)) {
     if (!(p.of == key) || p.threads == 0) p.bounds = chunk_bounds(state);
     p.runs = runs_of_equal_pairs(p.bounds, threads);
@@ -430,6 +461,16 @@ const std::vector<std::int64_t>& thread_blocks(const State& state, ForceWorkspac
     p.threads = threads;
   }
   return p.runs;
+}
+
+}  // namespace
+
+const std::vector<std::int64_t>& thread_blocks(const State& state, ForceWorkspace& workspace, int threads) {
+  return thread_blocks(state, workspace.contents(), threads);
+}
+
+double* grain_records(ForceWorkspace& workspace, std::size_t n, bool friction) {
+  return grain_records(workspace.contents(), n, friction);
 }
 
 ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment, double dt,
@@ -456,17 +497,17 @@ ForceSummary evaluate_forces(const HertzMindlin& law, const Mat3& cell_increment
       state.history.normal.assign(n_pairs, Vec3::Zero());
       state.history.sliding.assign(n_pairs, 0);
     }
-    return evaluate<true>(law, cell_increment, dt, state, workspace, defer, kick_factor);
+    return evaluate<true>(law, cell_increment, dt, state, workspace.contents(), defer, kick_factor);
   }
   if (kick_factor && p.rotates())
     throw std::logic_error("evaluate_forces: a half-kick of spins without friction (no torque is computed)");
-  return evaluate<false>(law, cell_increment, dt, state, workspace, false, kick_factor);
+  return evaluate<false>(law, cell_increment, dt, state, workspace.contents(), false, kick_factor);
 }
 
 void fill_pair_forces(const HertzMindlin& law, State& state, ForceWorkspace& workspace) {
   resize_pair_forces(state.pair_forces, state.pairs.size());
   const bool friction = law.friction > 0.0;
-  const sweep::Input in = sweep_input(law, Mat3::Zero(), 0.0, state, workspace, friction);
+  const sweep::Input in = sweep_input(law, Mat3::Zero(), 0.0, state, workspace.contents(), friction);
   sweep::PairForcesKernel kernel = sweep::pair_forces_scalar;
   switch (current_kernel().load(std::memory_order_relaxed)) {
     case ForceKernel::avx512: kernel = sweep::pair_forces_avx512; break;

@@ -4,10 +4,10 @@
 // for any thread count). The DEM step calls it with the increment dt * (velocity, angular
 // velocity); libstiff's finite-difference tests call it (through apply_increment) with a chosen
 // displacement, so the static solve differentiates exactly what the DEM integrates.
+#include <memory>
 #include <vector>
 
 #include "libdem/contact/contact_law.hpp"
-#include "libdem/force/pair_sweep.hpp"
 #include "libdem/core/state.hpp"
 
 namespace dem {
@@ -21,72 +21,48 @@ struct ForceSummary {
 
 // Scratch memory of the force routine, kept between calls so that a step allocates nothing. It
 // carries nothing from one call to the next, except the particle records a caller wrote into it
-// and flagged current (grain_current, the engine's drift): any workspace, fresh or reused, gives
-// the same result.
-struct ForceWorkspace {
-  // Per pair (friction only), what the gather reads: F, n x F (exact zeros when the pair is not
-  // touching), delta / 2 (any finite value then: it only multiplies the zero n x F), in one
-  // cache line. The pair sweep writes it once (with the half it forms for its own lever arms);
-  // the gather turns it into both particles' forces and torques (-arm n x F), so the cross
-  // product is not done twice, the normal is not read again, and each of the gather's random
-  // reads is one line.
-  struct alignas(64) PairRecord {
-    double v[8];
-  };
-  std::vector<PairRecord> record;
-  // Per particle, what the pair sweep reads of it, in 64-byte lines (sweep::Input::grain): two
-  // lines with friction (s, R, v, w), half a line without (s, R).
-  std::vector<PairRecord> grain;
-  // True when `grain` already holds the particles as they are (the engine's drift writes it as it
-  // moves them, grain_records below): the next evaluation uses it as it is, once.
-  bool grain_current = false;
-  // Idle packs skipped (sweep::Input::idle), for a caller that bounds the motion between
-  // evaluations: gap_budget grows by at least the largest change of any listed pair's surface
-  // gap since the last evaluation; clearing idle forgets every pack (after a list build, or
-  // when the state was changed from outside). skip_idle false: every pack evaluated. Skipping
-  // changes no result, only the work. The entries are per pack of the kernel that made them
-  // (idle_width pairs): another kernel starts afresh.
-  bool skip_idle = false;
-  double gap_budget = 0;
-  std::vector<sweep::IdlePack> idle;
-  int idle_width = 0;
-  // With time_phases, the wall time of the pair sweep and of the gather (with any half-kick in
-  // it) is added here at each evaluation (a benchmark's breakdown; two clock reads each).
-  bool time_phases = false;
-  double sweep_seconds = 0, gather_seconds = 0;
-  // The gather's schedule (sweep::GatherInput::schedule), derived from the pair list's adjacency
-  // and kept while it stands: made again when the list's size, the adjacency's size or its data
-  // address differ from schedule_of (a rebuilt or copied list), or when cleared.
-  std::vector<std::int32_t> schedule_offset, schedule;
-  // With it, the core schedule, the skin pairs and the groups' flags (sweep::Input::skin).
-  std::vector<std::int32_t> core_schedule_offset, core_schedule;
-  std::vector<std::uint8_t> skin, skin_active;
-  struct ListKey {
-    const void* adjacency = nullptr;
-    std::size_t pairs = 0, entries = 0, particles = 0;
-    bool operator==(const ListKey&) const = default;
-  } schedule_of;
-  // The sweep's chunk bounds for the list (one chunk per block of particles) and the threads'
-  // runs of blocks (thread_blocks), kept while the list stands as the schedule is: the drift,
-  // the sweep and the gather of a step all use them.
-  struct Partition {
-    ListKey of;
-    int threads = 0;  // 0: not made
-    std::vector<std::int64_t> bounds, runs;
-  } partition;
+// and flagged current (grain_written, the engine's drift): any workspace, fresh or reused, gives
+// the same result. What it holds is the force routine's own (libdem/force/workspace.hpp); a
+// caller steers it through the functions below.
+class ForceWorkspace {
+ public:
+  ForceWorkspace();
+  ~ForceWorkspace();
+  ForceWorkspace(const ForceWorkspace&);
+  ForceWorkspace& operator=(const ForceWorkspace&);
+  ForceWorkspace(ForceWorkspace&&);
+  ForceWorkspace& operator=(ForceWorkspace&&);
 
+  // The particle records (grain_records) hold the particles as they are now: the next
+  // evaluation uses them as they are, once. grain_outdated: they no longer do.
+  void grain_written();
+  void grain_outdated();
   // For a caller that changes the pair list or moves particles behind the routine's back: what
   // is kept from one evaluation to the next for this list and these positions is dropped.
-  void forget_pairs() {
-    idle.clear();
-    schedule_offset.clear();
-    partition.threads = 0;
-  }
+  void forget_pairs();
+  // Idle packs skipped, for a caller that bounds the motion between evaluations: while on, the
+  // caller widens the gap budget after each motion by at least the largest change of any listed
+  // pair's surface gap. Turning it off forgets every pack. Skipping changes no result, only the
+  // work.
+  void skip_idle_packs(bool on);
+  void widen_gap_budget(double gap_change);
+  // While on, the wall time of the pair sweep and of the gather (with any half-kick in it) is
+  // added up at each evaluation (a benchmark's breakdown; two clock reads each).
+  void time_phases(bool on);
+  double sweep_seconds() const;
+  double gather_seconds() const;
+
+  struct Contents;  // libdem/force/workspace.hpp: for the force routine only
+  Contents& contents() { return *contents_; }
+  const Contents& contents() const { return *contents_; }
+
+ private:
+  std::unique_ptr<Contents> contents_;
 };
 
 // The sweep's per-particle records, sized for n particles (grain_stride(friction) doubles each:
 // s, R, then with friction v, 0, w, 0 x 5): for a caller that moves the particles and can write
-// them on the way (then workspace.grain_current = true).
+// them on the way (then workspace.grain_written()).
 inline int grain_stride(bool friction) { return friction ? 16 : 4; }
 double* grain_records(ForceWorkspace& workspace, std::size_t n, bool friction);
 
