@@ -29,6 +29,10 @@ add_library(stiff
   solve/accuracy.cpp
   tensor/tensor.cpp
   tensor/transverse_isotropy.cpp
+  theory/pair_element.cpp
+  theory/pair_system.cpp
+  theory/pair_relaxation.cpp
+  theory/estimate.cpp
 )
 target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -42,7 +46,8 @@ set(stiff_public_headers
   assembly/assembly.hpp assembly/contact_jacobian.hpp assembly/dofs.hpp
   linear/solvers.hpp
   solve/static_solve.hpp solve/probe_sets.hpp solve/accuracy.hpp solve/report.hpp solve/stopwatch.hpp
-  tensor/tensor.hpp tensor/transverse_isotropy.hpp tensor/voigt.hpp)
+  tensor/tensor.hpp tensor/transverse_isotropy.hpp tensor/voigt.hpp
+  theory/pair_element.hpp theory/pair_system.hpp theory/pair_relaxation.hpp theory/estimate.hpp)
 set(stiff_internal_headers linear/cholmod_view.hpp)
 list(TRANSFORM stiff_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(TRANSFORM stiff_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

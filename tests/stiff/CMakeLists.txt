@@ -41,3 +41,6 @@ target_link_libraries(stiff_iterative_test PRIVATE stiff_test_support stiff dem)
 # GMRES on nearby factors, several systems in lockstep (the consistent sliding solve's re-solves).
 granstiff_test(stiff_gmres_near_test gmres_near_test.cpp)
 target_link_libraries(stiff_gmres_near_test PRIVATE stiff)
+# The pair theories (libstiff/theory) against the static solve, the assembly and their closed forms.
+granstiff_test(stiff_theory_test theory_test.cpp)
+target_link_libraries(stiff_theory_test PRIVATE stiff_test_support stiff dem)

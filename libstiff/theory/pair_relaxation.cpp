@@ -1,0 +1,83 @@
+#include "libstiff/theory/pair_relaxation.hpp"
+
+#include <bit>
+#include <cstdint>
+
+#include "libstiff/solve/stopwatch.hpp"
+
+namespace stiff {
+
+namespace {
+
+void count_admissibility(const std::vector<unsigned>& stop, std::size_t n_sliding, Admissibility& adm) {
+  adm.n_sliding = n_sliding;
+  std::size_t total = 0;
+  for (unsigned mask : stop)
+    for (int m = 0; m < 6; ++m)
+      if (mask >> m & 1u) ++adm.n_stop_sliding[m], ++total;
+  adm.inadmissible_fraction = n_sliding ? static_cast<double>(total) / (6.0 * static_cast<double>(n_sliding)) : 0.0;
+}
+
+}  // namespace
+
+TheoryEstimate affine_estimate(const PairSystem& S, const SolveOptions& opt) {
+  const auto t0 = Clock::now();
+  TheoryEstimate est;
+  est.name = "affine";
+  est.A = est.A_affine = S.affine;
+  std::vector<unsigned> stop(S.state.size(), 0);
+  for (std::size_t c = 0; c < S.state.size(); ++c)
+    if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, Matrix12x6::Zero(), opt.column_sign);
+  count_admissibility(stop, S.n_sliding, est.admissibility);
+  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
+  est.seconds = seconds_since(t0);
+  return est;
+}
+
+TheoryEstimate pair_relaxation(const PairSystem& S, const SolveOptions& opt) {
+  const auto t0 = Clock::now();
+  const ContactNetwork& net = *S.network;
+  const std::size_t nc = net.n_contacts();
+  std::vector<Matrix6> correction(nc, Matrix6::Zero());
+  std::vector<unsigned> stop(nc, 0);
+  std::vector<std::uint8_t> pseudo(nc, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::int64_t c = 0; c < static_cast<std::int64_t>(nc); ++c) {
+    if (!S.backbone.active_contact[c]) continue;
+    const PairSolution sol = solve_pair(network_pair_problem(S, c), S.rotations, net.first[c] == net.second[c]);
+    correction[c] = S.element[c].stress_dofs * sol.q;
+    pseudo[c] = sol.pseudo_inverse;
+    if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, sol.q, opt.column_sign);
+  }
+  TheoryEstimate est;
+  est.name = "pair";
+  est.A_affine = S.affine;
+  est.A = S.affine;
+  for (std::size_t c = 0; c < nc; ++c) {  // contact order: the same sum for any thread count
+    if (!S.backbone.active_contact[c]) continue;
+    est.A += correction[c];
+    ++est.n_pairs;
+    est.n_pseudo_inverse += pseudo[c];
+  }
+  count_admissibility(stop, S.n_sliding, est.admissibility);
+  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
+  est.seconds = seconds_since(t0);
+  return est;
+}
+
+TheoryEstimate network_pair_relaxation(const ContactNetwork& net, const SolveOptions& opt) {
+  const auto t0 = Clock::now();
+  const PairSystem S = build_pair_system(net, opt);
+  TheoryEstimate est = pair_relaxation(S, opt);
+  est.seconds = seconds_since(t0);
+  if (S.n_sliding == 0) {
+    est.symmetry.floor = est.symmetry.defect;
+  } else {
+    SolveOptions sticking = opt;
+    sticking.contacts = ContactMode::frozen;
+    est.symmetry.floor = pair_relaxation(build_pair_system(net, sticking), sticking).symmetry.defect;
+  }
+  return est;
+}
+
+}  // namespace stiff

@@ -1,0 +1,60 @@
+#pragma once
+// The network side of the pair theories: the static solve's backbone (rattlers out) and contact
+// states, every active contact's element, and per particle the sums D_P (its 6x6 diagonal block of
+// K) and L_P (its rows of the strain load). From these, the pair problem of a contact, its two
+// particles' force and moment balance with every other particle following the strain, is the
+// principal sub-matrix of the assembled K on those two particles, with their rows of L.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "libstiff/network/rattlers.hpp"
+#include "libstiff/solve/static_solve.hpp"
+#include "libstiff/theory/pair_element.hpp"
+
+namespace stiff {
+
+struct PairSystem {
+  const ContactNetwork* network = nullptr;
+  bool rotations = false;
+  bool geometric = true;
+  RattlerRemoval backbone;
+  std::vector<ContactState> state;   // per contact, as the static solve assumes it
+  std::vector<PairElement> element;  // per contact; zero for inactive ones
+  std::vector<Matrix6> diagonal;     // per particle: D_P, unknowns (u, theta)
+  std::vector<Matrix6> load;         // per particle: L_P, (u, theta) x Voigt strain
+  // Contacts joining the same two particles (several images in a small cell), in contact order:
+  // contact c's group is group_members[group_start[group[c]] .. group_start[group[c] + 1]).
+  std::vector<std::int32_t> group, group_start, group_members;
+  Matrix6 affine = Matrix6::Zero();  // A^V: the stress of the strain with q = 0, as the assembly's
+  std::size_t n_sliding = 0;
+};
+
+// Contact states and prestress terms follow `options` (contacts, direction, geometric) exactly as
+// static_solve chooses them: in sliding loading, contacts at the cap with a tangential spring and
+// force slide; otherwise every contact sticks.
+PairSystem build_pair_system(const ContactNetwork& network, const SolveOptions& options);
+
+// The pair problem of contact c: K_cc (the 12x12 principal sub-matrix of K on its particles'
+// unknowns u_i, theta_i, u_j, theta_j) and L_cc (their rows of the load).
+struct PairProblem {
+  Matrix12 K = Matrix12::Zero();
+  Matrix12x6 load = Matrix12x6::Zero();
+};
+PairProblem network_pair_problem(const PairSystem& system, std::size_t c);
+
+// q = -K^-1 L on the unknowns that exist (no spins without rotational stiffness; one particle when
+// a contact joins a particle to its own image, then u_j = u_i and theta_j = theta_i). LU, or the
+// SVD pseudo-inverse (relative threshold 1e-12) when K is singular to 1e-12 (free spins).
+struct PairSolution {
+  Matrix12x6 q = Matrix12x6::Zero();
+  bool pseudo_inverse = false;
+};
+PairSolution solve_pair(const PairProblem& problem, bool rotations, bool self_image);
+
+// Strain columns (bit m) in which sliding contact c's plastic multiplier comes out negative for the
+// pair solution q, in the sense column_sign[m] of each column: the contact would stick.
+unsigned stop_sliding_columns(const PairSystem& system, std::size_t c, const Matrix12x6& q,
+                              const std::array<double, 6>& column_sign);
+
+}  // namespace stiff
