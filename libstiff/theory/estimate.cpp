@@ -10,6 +10,17 @@ double absolute_defect(const Matrix6& X) {
 }
 }  // namespace
 
+Admissibility admissibility_of(const std::vector<unsigned>& stop, std::size_t n_sliding) {
+  Admissibility adm;
+  adm.n_sliding = n_sliding;
+  std::size_t total = 0;
+  for (unsigned mask : stop)
+    for (int m = 0; m < 6; ++m)
+      if (mask >> m & 1u) ++adm.n_stop_sliding[m], ++total;
+  adm.inadmissible_fraction = n_sliding ? static_cast<double>(total) / (6.0 * static_cast<double>(n_sliding)) : 0.0;
+  return adm;
+}
+
 SymmetryDiagnostics symmetry_diagnostics(const Matrix6& A, const Matrix6& A_affine) {
   SymmetryDiagnostics d;
   const double norm = frobenius_norm(A);

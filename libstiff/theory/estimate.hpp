@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "libstiff/tensor/transverse_isotropy.hpp"
 
@@ -41,6 +42,9 @@ struct TheoryEstimate {
   std::size_t n_pairs = 0;             // pair problems solved
   std::size_t n_pseudo_inverse = 0;    // of those, singular ones solved by the pseudo-inverse
 };
+
+// From per-contact masks of the strain columns (bit m) in which a sliding contact would stick.
+Admissibility admissibility_of(const std::vector<unsigned>& stop_sliding_columns, std::size_t n_sliding);
 
 // defect, affine_defect, fluctuation_defect and ti of A with affine part A_affine (floor untouched).
 SymmetryDiagnostics symmetry_diagnostics(const Matrix6& A, const Matrix6& A_affine);

@@ -1,24 +1,10 @@
 #include "libstiff/theory/pair_relaxation.hpp"
 
-#include <bit>
 #include <cstdint>
 
 #include "libstiff/solve/stopwatch.hpp"
 
 namespace stiff {
-
-namespace {
-
-void count_admissibility(const std::vector<unsigned>& stop, std::size_t n_sliding, Admissibility& adm) {
-  adm.n_sliding = n_sliding;
-  std::size_t total = 0;
-  for (unsigned mask : stop)
-    for (int m = 0; m < 6; ++m)
-      if (mask >> m & 1u) ++adm.n_stop_sliding[m], ++total;
-  adm.inadmissible_fraction = n_sliding ? static_cast<double>(total) / (6.0 * static_cast<double>(n_sliding)) : 0.0;
-}
-
-}  // namespace
 
 TheoryEstimate affine_estimate(const PairSystem& S, const SolveOptions& opt) {
   const auto t0 = Clock::now();
@@ -28,7 +14,7 @@ TheoryEstimate affine_estimate(const PairSystem& S, const SolveOptions& opt) {
   std::vector<unsigned> stop(S.state.size(), 0);
   for (std::size_t c = 0; c < S.state.size(); ++c)
     if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, Matrix12x6::Zero(), opt.column_sign);
-  count_admissibility(stop, S.n_sliding, est.admissibility);
+  est.admissibility = admissibility_of(stop, S.n_sliding);
   est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
   est.seconds = seconds_since(t0);
   return est;
@@ -59,7 +45,7 @@ TheoryEstimate pair_relaxation(const PairSystem& S, const SolveOptions& opt) {
     ++est.n_pairs;
     est.n_pseudo_inverse += pseudo[c];
   }
-  count_admissibility(stop, S.n_sliding, est.admissibility);
+  est.admissibility = admissibility_of(stop, S.n_sliding);
   est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
   est.seconds = seconds_since(t0);
   return est;

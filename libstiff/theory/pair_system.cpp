@@ -88,7 +88,8 @@ PairSystem build_pair_system(const ContactNetwork& net, const SolveOptions& opt)
     }
   if (S.geometric) {
     const Eigen::Matrix<double, 6, 1> s = voigt_of_symmetric_part(sigma);
-    for (int m = 0; m < 3; ++m) S.affine.col(m) -= s;
+    for (int m = 0; m < 3; ++m) S.volume_term.col(m) = -s;
+    S.affine += S.volume_term;
   }
   return S;
 }

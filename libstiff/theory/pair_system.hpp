@@ -27,6 +27,7 @@ struct PairSystem {
   // contact c's group is group_members[group_start[group[c]] .. group_start[group[c] + 1]).
   std::vector<std::int32_t> group, group_start, group_members;
   Matrix6 affine = Matrix6::Zero();  // A^V: the stress of the strain with q = 0, as the assembly's
+  Matrix6 volume_term = Matrix6::Zero();  // its part from the prestress and dV/V = tr(eps), of no contact
   std::size_t n_sliding = 0;
 };
 

@@ -4,6 +4,7 @@
 // the assembly sums, and the diagnostics they report.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <omp.h>
 
@@ -14,6 +15,8 @@
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "libstiff/tensor/voigt.hpp"
+#include "libstiff/theory/mean_field.hpp"
+#include "libstiff/theory/moment_closure.hpp"
 #include "libstiff/theory/pair_relaxation.hpp"
 #include "libstiff/theory/pair_system.hpp"
 #include "tests/stiff/fd_harness.hpp"
@@ -294,6 +297,112 @@ TEST(Theory, AffineMinusSymmetricPairIsPositiveSemidefinite) {
     EXPECT_GT(stiff::bulk_modulus(pair.A), stiff::bulk_modulus(full.A));
     EXPECT_LT(pair.symmetry.floor, 2e-2);
   }
+}
+
+// --- Version (ii): the statistical theory and its closed form ------------------------------
+
+// The numerical mean-field pair problem between environments with the moments of a closure,
+// averaged over orientations (the isotropic projection, since the problem is axisymmetric about n),
+// against the closed form; contacts per volume rho, C0 = rho (2R)^2.
+struct Moduli {
+  double bulk, shear;
+};
+Moduli mean_field_moduli(const stiff::FabricMoments& f, double K_N, double K_T, const Vec3& n, double rho) {
+  const Mat3 K = dem::contact_tangent(n, K_N, K_T);
+  const stiff::PairElement partner = stiff::material_element(K, 2 * R * n, R, R, 1.0);
+  const auto pair = stiff::solve_mean_field_pair(stiff::environment_of_moments(f, n, K_N, K_T, R),
+                                                 stiff::environment_of_moments(f, -n, K_N, K_T, R), partner, K_T > 0);
+  return {rho * stiff::bulk_modulus(pair.A), rho * stiff::shear_modulus(pair.A)};
+}
+
+TEST(Theory, ClosedFormIsTheMeanFieldPairProblem) {
+  const double K_N = 2e5, rho = 3e11;
+  const double C0 = rho * 4 * R * R;
+  const Vec3 directions[2] = {Vec3(0.3, -0.5, 0.81).normalized(), Vec3(-0.9, 0.1, 0.2).normalized()};
+  int checked = 0;
+  for (double kappa : {0.0, 0.888889})
+    for (double k : {4.5, 6.0, 6.35})
+      for (const auto& [name, f] : {std::pair{"M0", stiff::independent_closure(k)},
+                                    std::pair{"M1", stiff::balanced_closure(k)},
+                                    std::pair{"cap60", stiff::cap60_closure(k)}}) {
+        const double K_T = kappa * K_N;
+        const stiff::ClosedForm cf = stiff::closed_form(f, K_N, K_T, C0);
+        for (const Vec3& n : directions) {
+          const Moduli num = mean_field_moduli(f, K_N, K_T, n, rho);
+          EXPECT_NEAR(num.bulk, cf.bulk, 1e-9 * cf.bulk) << name << " k " << k << " K_T/K_N " << kappa;
+          EXPECT_NEAR(num.shear, cf.shear, 1e-9 * cf.shear) << name << " k " << k << " K_T/K_N " << kappa;
+          ++checked;
+        }
+        if (f.a1 == 1) {  // balanced: Walton/Digby exactly
+          EXPECT_NEAR(cf.bulk, C0 * K_N / 9, 1e-12 * cf.bulk);
+          EXPECT_NEAR(cf.shear, C0 * (2 * K_N + 3 * K_T) / 30, 1e-12 * cf.shear);
+        }
+      }
+  EXPECT_EQ(checked, 36);
+  // The independent closure without friction: g_n = m0 / (m0 + 6), 5/11 at k = 6.
+  EXPECT_NEAR(stiff::closed_form(stiff::independent_closure(6), K_N, 0, C0).g_n, 5.0 / 11, 1e-14);
+  // Two values of the closure table at K_T/K_N = 0.888889 (nu = 0.2).
+  const auto m0 = stiff::closed_form(stiff::independent_closure(6), K_N, 0.888889 * K_N, C0);
+  EXPECT_NEAR(m0.g_n, 0.6983, 1e-4);
+  EXPECT_NEAR(m0.f_t, 0.5040, 1e-4);
+  const auto cap = stiff::closed_form(stiff::cap60_closure(4.5), K_N, 0.888889 * K_N, C0);
+  EXPECT_NEAR(cap.g_n, 0.9310, 1e-4);
+  EXPECT_NEAR(cap.g_v, 0.0070, 1e-4);
+  EXPECT_NEAR(cap.f_t, 0.7497, 1e-4);
+}
+
+// FCC: every particle balances under the affine field, and its fabric is the balanced closure
+// (k = 12): the statistical estimate (binned and isotropic) is the affine one, and the closed form
+// with the measured moments is Walton/Digby, the isotropic part of A^V.
+TEST(Theory, StatisticalEstimatesOnFccAreAffine) {
+  const auto law = glass(1.0);
+  const auto net = stiff::network_from_state(fcc_lattice(3, lattice_spacing, R, law), law);
+  const auto opt = options(false);
+  const stiff::PairSystem S = stiff::build_pair_system(net, opt);
+  for (bool iso : {false, true}) {
+    stiff::StatisticalOptions so;
+    so.isotropic = iso;
+    const auto st = stiff::statistical_estimate(S, opt, so);
+    std::printf("  statistical (isotropic %d) vs affine %.2e\n", iso, rel(st.A, S.affine));
+    EXPECT_LT(rel(st.A, S.affine), 1e-12);
+  }
+  const auto cf = stiff::closed_form_estimate(S);
+  const stiff::FabricMoments& f = cf.fabric.moments;
+  EXPECT_NEAR(cf.fabric.coordination, 12, 1e-12);
+  EXPECT_NEAR(f.m0, 11, 1e-12);
+  EXPECT_NEAR(f.a1, 1, 1e-12);
+  EXPECT_NEAR(f.b0, 4, 1e-12);
+  EXPECT_NEAR(f.b1, -1, 1e-12);
+  EXPECT_NEAR(f.c0, -1, 1e-12);
+  EXPECT_NEAR(f.c1, 0, 1e-12);
+  EXPECT_NEAR(stiff::bulk_modulus(cf.estimate.A), stiff::bulk_modulus(S.affine), 1e-12 * stiff::bulk_modulus(S.affine));
+  EXPECT_NEAR(stiff::shear_modulus(cf.estimate.A), stiff::shear_modulus(S.affine), 1e-12 * stiff::shear_modulus(S.affine));
+}
+
+// On a libdem packing the statistical estimates fall between affine and full in the bulk modulus,
+// and the binned and the single isotropic class agree on an isotropic state.
+TEST(Theory, StatisticalEstimatesOnARandomPacking) {
+  dem::Engine e = run_scene_text(scene_text(300, 976e3, 0.4, 1e-2, 1e-4));
+  const stiff::ContactNetwork net = stiff::network_from_state(e.state(), e.law());
+  const auto opt = options(false);
+  const stiff::PairSystem S = stiff::build_pair_system(net, opt);
+  const auto full = stiff::static_solve(net, opt);
+  stiff::StatisticalOptions iso;
+  iso.isotropic = true;
+  const auto binned = stiff::statistical_estimate(S, opt);
+  const auto single = stiff::statistical_estimate(S, opt, iso);
+  const auto cf = stiff::closed_form_estimate(S);
+  const double B_V = stiff::bulk_modulus(S.affine), B_full = stiff::bulk_modulus(full.A);
+  std::printf("  bulk GPa: affine %.4g binned %.4g single %.4g closed %.4g full %.4g; binned vs single %.2e\n",
+              B_V * 1e-9, stiff::bulk_modulus(binned.A) * 1e-9, stiff::bulk_modulus(single.A) * 1e-9,
+              cf.closed.bulk * 1e-9, B_full * 1e-9, rel(binned.A, single.A));
+  for (double B : {stiff::bulk_modulus(binned.A), stiff::bulk_modulus(single.A)}) {
+    EXPECT_LT(B, B_V);
+    EXPECT_GT(B, B_full);
+  }
+  EXPECT_LT(rel(binned.A, single.A), 5e-2);
+  EXPECT_EQ(binned.n_pairs, S.backbone.active_contact.size() - std::count(S.backbone.active_contact.begin(),
+                                                                           S.backbone.active_contact.end(), 0));
 }
 
 }  // namespace

@@ -1,0 +1,199 @@
+#include "libstiff/theory/mean_field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "libstiff/solve/stopwatch.hpp"
+#include "libstiff/tensor/voigt.hpp"
+
+namespace stiff {
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+// Coefficients of a symmetric strain on the unit strains E^(m): (e11, e22, e33, 2e23, 2e13, 2e12).
+Vec6 strain_coefficients(const Mat3& e) {
+  Vec6 c;
+  for (int m = 0; m < 6; ++m) {
+    const auto [i, j] = voigt_pairs[m];
+    c[m] = i == j ? e(i, i) : e(i, j) + e(j, i);
+  }
+  return c;
+}
+
+Matrix6 blockwise(const Mat3& Q) {
+  Matrix6 B = Matrix6::Zero();
+  B.block<3, 3>(0, 0) = Q;
+  B.block<3, 3>(3, 3) = Q;
+  return B;
+}
+
+// One orientation class: sums of the rotated environments and partner tangents.
+struct ClassSum {
+  Environment environment;
+  Mat3 partner = Mat3::Zero();
+  std::size_t count = 0;
+  void add(const Environment& e, const Mat3& K) {
+    environment.E += e.E, environment.G += e.G, partner += K, ++count;
+  }
+  void add(const ClassSum& o) {
+    environment.E += o.environment.E, environment.G += o.environment.G, partner += o.partner, count += o.count;
+  }
+};
+
+int class_of(double cos_theta, int bins) {
+  return std::clamp(static_cast<int>(std::floor(0.5 * (cos_theta + 1.0) * bins)), 0, bins - 1);
+}
+
+Mat3 about_e3(double angle) {
+  return Eigen::AngleAxisd(angle, Vec3::UnitZ()).toRotationMatrix();
+}
+
+}  // namespace
+
+Mat3 contact_frame(const Vec3& m) {
+  const double ct = std::clamp(m.z(), -1.0, 1.0), st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+  const double phi = std::atan2(m.y(), m.x());
+  Mat3 F;
+  F.row(0) = Vec3(ct * std::cos(phi), ct * std::sin(phi), -st);
+  F.row(1) = Vec3(-std::sin(phi), std::cos(phi), 0.0);
+  F.row(2) = Vec3(st * std::cos(phi), st * std::sin(phi), ct);
+  return F;
+}
+
+Environment rotate(const Environment& env, const Mat3& Q) {
+  const Matrix6 Qb = blockwise(Q);
+  Matrix6 T;
+  for (int m = 0; m < 6; ++m) T.col(m) = strain_coefficients(Q.transpose() * unit_strain(m) * Q);
+  return {Qb * env.E * Qb.transpose(), Qb * env.G * T};
+}
+
+MeanFieldPair solve_mean_field_pair(const Environment& A, const Environment& B, const PairElement& partner,
+                                    bool rotations) {
+  PairProblem P;
+  P.K = partner.K;
+  P.K.block<6, 6>(0, 0) += A.E;
+  P.K.block<6, 6>(6, 6) += B.E;
+  P.load = partner.load;
+  P.load.block<6, 6>(0, 0) += A.G;
+  P.load.block<6, 6>(6, 0) += B.G;
+  MeanFieldPair out;
+  out.solution = solve_pair(P, rotations, false);
+  out.A = partner.stress_strain + partner.stress_dofs * out.solution.q;
+  return out;
+}
+
+TheoryEstimate statistical_estimate(const PairSystem& S, const SolveOptions& opt, const StatisticalOptions& so) {
+  const auto t0 = Clock::now();
+  if (so.bins < 1) throw std::invalid_argument("statistical estimate: bins must be >= 1, not " + std::to_string(so.bins));
+  const ContactNetwork& net = *S.network;
+  const std::size_t nc = net.n_contacts();
+  const int bins = so.isotropic ? 1 : so.bins;
+  const auto& active = S.backbone.active_contact;
+  auto is_pair = [&](std::size_t c) { return active[c] && net.first[c] != net.second[c]; };
+
+  // Class sums in contact frames, per fixed block of contacts, then the blocks in order: the
+  // same sums for any thread count.
+  constexpr std::int64_t block = 1024;
+  const std::int64_t n_blocks = (static_cast<std::int64_t>(nc) + block - 1) / block;
+  std::vector<std::vector<ClassSum>> partial(n_blocks, std::vector<ClassSum>(bins));
+#pragma omp parallel for schedule(static)
+  for (std::int64_t b = 0; b < n_blocks; ++b)
+    for (std::int64_t c = b * block; c < std::min<std::int64_t>((b + 1) * block, nc); ++c) {
+      if (!is_pair(c)) continue;
+      const PairElement& e = S.element[c];
+      const Mat3 K = material_tangent(net, c, S.state[c]);
+      for (int side = 0; side < 2; ++side) {
+        const std::int32_t p = side == 0 ? net.first[c] : net.second[c];
+        const Vec3 m = side == 0 ? net.normal[c] : Vec3(-net.normal[c]);
+        const Environment lab{S.diagonal[p] - e.K.block<6, 6>(6 * side, 6 * side),
+                              S.load[p] - e.load.block<6, 6>(6 * side, 0)};
+        const Mat3 F = contact_frame(m);
+        const int k = so.isotropic ? 0 : class_of(m.z(), bins);
+        partial[b][k].add(rotate(lab, F), F * K * F.transpose());
+      }
+    }
+  std::vector<ClassSum> sum(bins);
+  for (const auto& p : partial)
+    for (int k = 0; k < bins; ++k) sum[k].add(p[k]);
+  std::vector<Environment> mean(bins);
+  std::vector<Mat3> partner(bins, Mat3::Zero());
+  for (int k = 0; k < bins; ++k) {
+    if (!sum[k].count) continue;
+    const double w = 1.0 / static_cast<double>(sum[k].count);
+    mean[k] = {sum[k].environment.E * w, sum[k].environment.G * w};
+    partner[k] = sum[k].partner * w;
+  }
+  if (so.isotropic) {
+    // Average about the normal: the single class then has no preferred direction in the tangent plane.
+    constexpr int turns = 12;
+    Environment env;
+    Mat3 K = Mat3::Zero();
+    for (int t = 0; t < turns; ++t) {
+      const Mat3 Q = about_e3(2 * std::numbers::pi * t / turns);
+      const Environment r = rotate(mean[0], Q);
+      env.E += r.E / turns, env.G += r.G / turns;
+      K += Q * partner[0] * Q.transpose() / turns;
+    }
+    mean[0] = env;
+    partner[0] = K;
+  }
+
+  std::vector<Matrix6> contribution(nc, Matrix6::Zero()), affine(nc, Matrix6::Zero());
+  std::vector<unsigned> stop(nc, 0);
+  std::vector<std::uint8_t> pseudo(nc, 0);
+  const double V = net.volume();
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::int64_t c = 0; c < static_cast<std::int64_t>(nc); ++c) {
+    if (!active[c]) continue;
+    PairSolution sol;
+    if (!is_pair(c)) {  // a particle touching its own image has no partner class: its network pair problem
+      sol = solve_pair(network_pair_problem(S, c), S.rotations, true);
+      contribution[c] = S.element[c].stress_strain + S.element[c].stress_dofs * sol.q;
+      affine[c] = S.element[c].stress_strain;
+    } else {
+      const Vec3& n = net.normal[c];
+      const Mat3 FA = contact_frame(n), FB = contact_frame(-n);
+      const int kA = so.isotropic ? 0 : class_of(n.z(), bins), kB = so.isotropic ? 0 : class_of(-n.z(), bins);
+      PairElement e = S.element[c];
+      if (so.partner == PartnerStiffness::class_mean) {
+        // The material part of the contact's element takes its class's mean tangent; prestress terms stay its own.
+        const double a_i = net.arm(c, net.first[c]), a_j = net.arm(c, net.second[c]);
+        const PairElement mean_law = material_element(FA.transpose() * partner[kA] * FA, net.branch[c], a_i, a_j, V);
+        const PairElement own_law = material_element(material_tangent(net, c, S.state[c]), net.branch[c], a_i, a_j, V);
+        e.K += mean_law.K - own_law.K;
+        e.load += mean_law.load - own_law.load;
+        e.stress_dofs += mean_law.stress_dofs - own_law.stress_dofs;
+        e.stress_strain += mean_law.stress_strain - own_law.stress_strain;
+      }
+      const MeanFieldPair mf =
+          solve_mean_field_pair(rotate(mean[kA], FA.transpose()), rotate(mean[kB], FB.transpose()), e, S.rotations);
+      sol = mf.solution;
+      contribution[c] = mf.A;
+      affine[c] = e.stress_strain;
+    }
+    pseudo[c] = sol.pseudo_inverse;
+    if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, sol.q, opt.column_sign);
+  }
+
+  TheoryEstimate est;
+  est.name = "statistical";
+  est.A = est.A_affine = S.volume_term;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (!active[c]) continue;
+    est.A += contribution[c];
+    est.A_affine += affine[c];
+    ++est.n_pairs;
+    est.n_pseudo_inverse += pseudo[c];
+  }
+  est.admissibility = admissibility_of(stop, S.n_sliding);
+  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
+  est.seconds = seconds_since(t0);
+  return est;
+}
+
+}  // namespace stiff
