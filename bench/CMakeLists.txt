@@ -35,3 +35,7 @@ target_compile_definitions(bench_probe_vs_lammps PRIVATE GRANSTIFF_SOURCE_DIR="$
 add_executable(bench_dem_kernel_trace dem_kernel_trace.cpp)
 target_link_libraries(bench_dem_kernel_trace PRIVATE dem CLI11::CLI11)
 target_compile_options(bench_dem_kernel_trace PRIVATE -Wall -Wextra)
+# The pair theories (libstiff/theory) against the direct static solve: time, error, symmetry diagnostics.
+add_executable(bench_theory_estimates theory_estimates.cpp)
+target_link_libraries(bench_theory_estimates PRIVATE stiff dem)
+target_compile_options(bench_theory_estimates PRIVATE -Wall -Wextra)

@@ -25,13 +25,6 @@ Vec6 strain_coefficients(const Mat3& e) {
   return c;
 }
 
-Matrix6 blockwise(const Mat3& Q) {
-  Matrix6 B = Matrix6::Zero();
-  B.block<3, 3>(0, 0) = Q;
-  B.block<3, 3>(3, 3) = Q;
-  return B;
-}
-
 // One orientation class: sums of the rotated environments and partner tangents.
 struct ClassSum {
   Environment environment;
@@ -66,10 +59,16 @@ Mat3 contact_frame(const Vec3& m) {
 }
 
 Environment rotate(const Environment& env, const Mat3& Q) {
-  const Matrix6 Qb = blockwise(Q);
-  Matrix6 T;
+  Eigen::Matrix<double, 6, 6> T;
   for (int m = 0; m < 6; ++m) T.col(m) = strain_coefficients(Q.transpose() * unit_strain(m) * Q);
-  return {Qb * env.E * Qb.transpose(), Qb * env.G * T};
+  Environment out;
+  for (int a = 0; a < 2; ++a) {
+    for (int b = 0; b < 2; ++b)
+      out.E.block<3, 3>(3 * a, 3 * b).noalias() = Q * env.E.block<3, 3>(3 * a, 3 * b) * Q.transpose();
+    const Eigen::Matrix<double, 3, 6> QG = Q * env.G.block<3, 6>(3 * a, 0);
+    out.G.block<3, 6>(3 * a, 0).noalias() = QG * T;
+  }
+  return out;
 }
 
 MeanFieldPair solve_mean_field_pair(const Environment& A, const Environment& B, const PairElement& partner,

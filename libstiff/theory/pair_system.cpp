@@ -1,6 +1,7 @@
 #include "libstiff/theory/pair_system.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "libstiff/tensor/voigt.hpp"
@@ -114,29 +115,56 @@ PairProblem network_pair_problem(const PairSystem& S, std::size_t c) {
   return P;
 }
 
+namespace {
+
+// q = -K^-1 L for a local system of fixed size n, after symmetric diagonal scaling (so that spins and
+// translations, whose stiffnesses differ by R^2, pivot on one scale). LU with partial pivoting; when a
+// scaled pivot falls below 1e-12 of the largest (a free spin), the SVD pseudo-inverse instead.
+template <typename Matrix, typename Load>
+bool solve_scaled(Matrix& K, Load& x) {
+  using Vector = Eigen::Matrix<double, Matrix::RowsAtCompileTime, 1, 0, Matrix::MaxRowsAtCompileTime, 1>;
+  Vector s(K.rows());
+  for (Eigen::Index a = 0; a < K.rows(); ++a) s[a] = K(a, a) > 0 ? 1.0 / std::sqrt(K(a, a)) : 1.0;
+  K = s.asDiagonal() * K * s.asDiagonal();
+  x = s.asDiagonal() * x;
+  const Eigen::PartialPivLU<Matrix> lu(K);
+  const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
+  bool pseudo = false;
+  if (pivots.minCoeff() > 1e-12 * pivots.maxCoeff()) {
+    x = lu.solve(x);
+  } else {
+    Eigen::JacobiSVD<Matrix> svd(K, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    svd.setThreshold(1e-12);
+    x = svd.solve(x);
+    pseudo = true;
+  }
+  x = s.asDiagonal() * x;
+  return pseudo;
+}
+
+}  // namespace
+
 PairSolution solve_pair(const PairProblem& P, bool rotations, bool self_image) {
+  PairSolution out;
+  if (rotations && !self_image) {  // the common case, at fixed size
+    Matrix12 K = P.K;
+    Matrix12x6 x = -P.load;
+    out.pseudo_inverse = solve_scaled(K, x);
+    out.q = x;
+    return out;
+  }
   // The unknowns that exist, as indices into (u_i, theta_i, u_j, theta_j).
   std::array<int, 12> idx{};
   int n = 0;
   for (int side = 0; side < (self_image ? 1 : 2); ++side)
     for (int k = 0; k < (rotations ? 6 : 3); ++k) idx[n++] = 6 * side + k;
   LocalMatrix K(n, n);
-  LocalLoad rhs(n, 6);
+  LocalLoad x(n, 6);
   for (int a = 0; a < n; ++a) {
     for (int b = 0; b < n; ++b) K(a, b) = P.K(idx[a], idx[b]);
-    rhs.row(a) = -P.load.row(idx[a]);
+    x.row(a) = -P.load.row(idx[a]);
   }
-  PairSolution out;
-  LocalLoad x(n, 6);
-  const Eigen::PartialPivLU<LocalMatrix> lu(K);
-  if (lu.rcond() > 1e-12) {
-    x = lu.solve(rhs);
-  } else {
-    Eigen::JacobiSVD<LocalMatrix> svd(K, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    svd.setThreshold(1e-12);
-    x = svd.solve(rhs);
-    out.pseudo_inverse = true;
-  }
+  out.pseudo_inverse = solve_scaled(K, x);
   for (int a = 0; a < n; ++a) out.q.row(idx[a]) = x.row(a);
   if (self_image) out.q.bottomRows<6>() = out.q.topRows<6>();
   return out;

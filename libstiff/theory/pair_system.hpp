@@ -45,8 +45,9 @@ struct PairProblem {
 PairProblem network_pair_problem(const PairSystem& system, std::size_t c);
 
 // q = -K^-1 L on the unknowns that exist (no spins without rotational stiffness; one particle when
-// a contact joins a particle to its own image, then u_j = u_i and theta_j = theta_i). LU, or the
-// SVD pseudo-inverse (relative threshold 1e-12) when K is singular to 1e-12 (free spins).
+// a contact joins a particle to its own image, then u_j = u_i and theta_j = theta_i). LU on the
+// diagonally scaled system, or the SVD pseudo-inverse (relative threshold 1e-12) when a scaled
+// pivot is below 1e-12 of the largest (free spins, a free common translation).
 struct PairSolution {
   Matrix12x6 q = Matrix12x6::Zero();
   bool pseudo_inverse = false;

@@ -133,7 +133,7 @@ TEST(Theory, PairProblemIsThePrincipalSubmatrixOfK) {
 
 // The full relaxation of a small network by the SVD pseudo-inverse of its assembled K (nothing
 // pinned): the minimum-norm q, which leaves every zero mode of K (the common translation, and with
-// friction the collective rolling of the two spheres, r_A theta_A = -r_B theta_B) unexcited.
+// friction the two spheres rolling on each other, theta_B = -theta_A) unexcited.
 Matrix6 minimum_norm_relaxation(const stiff::ContactNetwork& net, bool geometric) {
   stiff::AssemblyOptions ao;
   ao.geometric = geometric;
@@ -156,7 +156,7 @@ TEST(Theory, PairIsTheWholeProblemWhenOnlyOnePairIsFree) {
     net.cell *= a;
     net.friction = 0.5;
     net.position = {Vec3::Zero(), net.cell * Vec3(0.5, 0.5, 0.5) + Vec3(0.004, -0.003, 0.002) * a};
-    net.radius = {R, 1.01 * R};
+    net.radius = {R, R};  // equal: rolling on each other is an exact zero mode, not a near one
     net.id = {0, 1};
     int k = 0;
     for (int s0 : {-1, 0})
