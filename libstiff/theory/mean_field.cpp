@@ -13,17 +13,6 @@ namespace stiff {
 
 namespace {
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-
-// Coefficients of a symmetric strain on the unit strains E^(m): (e11, e22, e33, 2e23, 2e13, 2e12).
-Vec6 strain_coefficients(const Mat3& e) {
-  Vec6 c;
-  for (int m = 0; m < 6; ++m) {
-    const auto [i, j] = voigt_pairs[m];
-    c[m] = i == j ? e(i, i) : e(i, j) + e(j, i);
-  }
-  return c;
-}
 
 // One orientation class: sums of the rotated environments and partner tangents.
 struct ClassSum {
@@ -59,8 +48,17 @@ Mat3 contact_frame(const Vec3& m) {
 }
 
 Environment rotate(const Environment& env, const Mat3& Q) {
+  // T[:, m] = coefficients of Q^T E^(m) Q, entry by entry: (Q^T E^(m) Q)_ab = sym(Q_ka Q_lb) for
+  // E^(m) = sym(e_k e_l^T), doubled off the diagonal as the coefficients are.
   Eigen::Matrix<double, 6, 6> T;
-  for (int m = 0; m < 6; ++m) T.col(m) = strain_coefficients(Q.transpose() * unit_strain(m) * Q);
+  for (int m = 0; m < 6; ++m) {
+    const auto [k, l] = voigt_pairs[m];
+    for (int r = 0; r < 6; ++r) {
+      const auto [a, b] = voigt_pairs[r];
+      const double v = 0.5 * (Q(k, a) * Q(l, b) + Q(l, a) * Q(k, b));
+      T(r, m) = a == b ? v : 2.0 * v;
+    }
+  }
   Environment out;
   for (int a = 0; a < 2; ++a) {
     for (int b = 0; b < 2; ++b)
@@ -162,12 +160,13 @@ TheoryEstimate statistical_estimate(const PairSystem& S, const SolveOptions& opt
       if (so.partner == PartnerStiffness::class_mean) {
         // The material part of the contact's element takes its class's mean tangent; prestress terms stay its own.
         const double a_i = net.arm(c, net.first[c]), a_j = net.arm(c, net.second[c]);
-        const PairElement mean_law = material_element(FA.transpose() * partner[kA] * FA, net.branch[c], a_i, a_j, V);
-        const PairElement own_law = material_element(material_tangent(net, c, S.state[c]), net.branch[c], a_i, a_j, V);
-        e.K += mean_law.K - own_law.K;
-        e.load += mean_law.load - own_law.load;
-        e.stress_dofs += mean_law.stress_dofs - own_law.stress_dofs;
-        e.stress_strain += mean_law.stress_strain - own_law.stress_strain;
+        // The material element is linear in the tangent: one element of the difference.
+        const Mat3 dK = FA.transpose() * partner[kA] * FA - material_tangent(net, c, S.state[c]);
+        const PairElement d = material_element(dK, net.branch[c], a_i, a_j, V);
+        e.K += d.K;
+        e.load += d.load;
+        e.stress_dofs += d.stress_dofs;
+        e.stress_strain += d.stress_strain;
       }
       const MeanFieldPair mf =
           solve_mean_field_pair(rotate(mean[kA], FA.transpose()), rotate(mean[kB], FB.transpose()), e, S.rotations);

@@ -18,7 +18,7 @@ Vec6 stress_increment(const Vec3& dF, const Vec3& l, const Vec3& F, const Vec3& 
 // The element of a contact Jacobian J at branch l, carrying force F_geom in the stress (zero
 // without prestress terms), laid out as assemble() adds it into K, L and the stress rows.
 PairElement element_of(const ContactJacobian& J, const Vec3& l, const Vec3& F_geom, double V) {
-  PairElement e;
+  PairElement e;  // every block is set below
   // Residual rows R_ui = -F, R_thi = T_i, R_uj = F, R_thj = T_j, by (l, theta_i, theta_j).
   const std::array<std::array<Mat3, 3>, 4> rows{{{-J.F_l, -J.F_ti, -J.F_tj},
                                                  {J.Ti_l, J.Ti_ti, J.Ti_tj},
@@ -51,6 +51,15 @@ PairElement element_of(const ContactJacobian& J, const Vec3& l, const Vec3& F_ge
 }
 
 }  // namespace
+
+PairElement PairElement::zero() {
+  PairElement e;
+  e.K.setZero();
+  e.load.setZero();
+  e.stress_dofs.setZero();
+  e.stress_strain.setZero();
+  return e;
+}
 
 PairElement contact_element(const ContactNetwork& net, std::size_t c, ContactState state, bool geometric) {
   const ContactJacobian J = contact_jacobian(net, c, state, geometric);

@@ -14,11 +14,14 @@ using Matrix12 = Eigen::Matrix<double, 12, 12>;
 using Matrix12x6 = Eigen::Matrix<double, 12, 6>;
 using Matrix6x12 = Eigen::Matrix<double, 6, 12>;
 
+// Every entry is set by contact_element and material_element; a default-constructed element is
+// uninitialised (so that a network's elements can be filled in parallel without a serial zeroing).
 struct PairElement {
-  Matrix12 K = Matrix12::Zero();            // -dR/dq (rows: residual of u_i, theta_i, u_j, theta_j)
-  Matrix12x6 load = Matrix12x6::Zero();     // -dR/d eps, column m for the unit strain E^(m)
-  Matrix6x12 stress_dofs = Matrix6x12::Zero();  // d sigma / dq of this contact (Voigt rows)
-  Matrix6 stress_strain = Matrix6::Zero();      // d sigma / d eps at q = 0 of this contact
+  Matrix12 K;             // -dR/dq (rows: residual of u_i, theta_i, u_j, theta_j)
+  Matrix12x6 load;        // -dR/d eps, column m for the unit strain E^(m)
+  Matrix6x12 stress_dofs; // d sigma / dq of this contact (Voigt rows)
+  Matrix6 stress_strain;  // d sigma / d eps at q = 0 of this contact
+  static PairElement zero();
 };
 
 // The element of contact c in the given slip state, prestress terms on or off as the assembly

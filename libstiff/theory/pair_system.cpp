@@ -33,10 +33,10 @@ PairSystem build_pair_system(const ContactNetwork& net, const SolveOptions& opt)
       if (active[c] && net.sliding[c] && net.tangential_stiffness[c] > 0 && net.tangential_force[c].squaredNorm() > 0)
         S.state[c] = ContactState::sliding, ++S.n_sliding;
 
-  S.element.assign(nc, PairElement{});
+  S.element.resize(nc);
 #pragma omp parallel for schedule(static)
   for (std::int64_t c = 0; c < static_cast<std::int64_t>(nc); ++c)
-    if (active[c]) S.element[c] = contact_element(net, c, S.state[c], S.geometric);
+    S.element[c] = active[c] ? contact_element(net, c, S.state[c], S.geometric) : PairElement::zero();
 
   // Per particle, its contacts in contact order, so that D_P and L_P are summed as assemble() sums them.
   std::vector<std::int32_t> start(np + 1, 0);
@@ -120,6 +120,37 @@ namespace {
 // q = -K^-1 L for a local system of fixed size n, after symmetric diagonal scaling (so that spins and
 // translations, whose stiffnesses differ by R^2, pivot on one scale). LU with partial pivoting; when a
 // scaled pivot falls below 1e-12 of the largest (a free spin), the SVD pseudo-inverse instead.
+// Gaussian elimination with partial pivoting on K x = b in place (K n x n, n <= 12, six right-hand
+// sides); false, with K and x spoilt, when a pivot falls below 1e-12 of the largest column norm.
+template <typename Matrix, typename Load>
+bool eliminate(Matrix& K, Load& x) {
+  const Eigen::Index n = K.rows();
+  const double scale = K.cwiseAbs().maxCoeff();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::Index p = k;
+    for (Eigen::Index r = k + 1; r < n; ++r)
+      if (std::abs(K(r, k)) > std::abs(K(p, k))) p = r;
+    if (!(std::abs(K(p, k)) > 1e-12 * scale)) return false;
+    if (p != k) K.row(p).swap(K.row(k)), x.row(p).swap(x.row(k));
+    const double inv = 1.0 / K(k, k);
+    for (Eigen::Index r = k + 1; r < n; ++r) {
+      const double f = K(r, k) * inv;
+      if (f == 0.0) continue;
+      for (Eigen::Index c = k + 1; c < n; ++c) K(r, c) -= f * K(k, c);
+      for (int c = 0; c < 6; ++c) x(r, c) -= f * x(k, c);
+    }
+  }
+  for (Eigen::Index k = n - 1; k >= 0; --k) {
+    for (Eigen::Index c = k + 1; c < n; ++c)
+      for (int j = 0; j < 6; ++j) x(k, j) -= K(k, c) * x(c, j);
+    for (int j = 0; j < 6; ++j) x(k, j) /= K(k, k);
+  }
+  return true;
+}
+
+// q = -K^-1 L for a local system, after symmetric diagonal scaling (so that spins and translations,
+// whose stiffnesses differ by R^2, pivot on one scale); the SVD pseudo-inverse when a scaled pivot
+// falls below 1e-12 of the largest entry (a free spin). Returns whether the pseudo-inverse was used.
 template <typename Matrix, typename Load>
 bool solve_scaled(Matrix& K, Load& x) {
   using Vector = Eigen::Matrix<double, Matrix::RowsAtCompileTime, 1, 0, Matrix::MaxRowsAtCompileTime, 1>;
@@ -127,19 +158,18 @@ bool solve_scaled(Matrix& K, Load& x) {
   for (Eigen::Index a = 0; a < K.rows(); ++a) s[a] = K(a, a) > 0 ? 1.0 / std::sqrt(K(a, a)) : 1.0;
   K = s.asDiagonal() * K * s.asDiagonal();
   x = s.asDiagonal() * x;
-  const Eigen::PartialPivLU<Matrix> lu(K);
-  const auto pivots = lu.matrixLU().diagonal().cwiseAbs();
-  bool pseudo = false;
-  if (pivots.minCoeff() > 1e-12 * pivots.maxCoeff()) {
-    x = lu.solve(x);
+  Matrix LU = K;
+  Load y = x;
+  const bool regular = eliminate(LU, y);
+  if (regular) {
+    x = y;
   } else {
     Eigen::JacobiSVD<Matrix> svd(K, Eigen::ComputeFullU | Eigen::ComputeFullV);
     svd.setThreshold(1e-12);
     x = svd.solve(x);
-    pseudo = true;
   }
   x = s.asDiagonal() * x;
-  return pseudo;
+  return !regular;
 }
 
 }  // namespace

@@ -6,6 +6,9 @@
 // principal sub-matrix of the assembled K on those two particles, with their rows of L.
 #include <array>
 #include <cstdint>
+#include <memory>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "libstiff/network/rattlers.hpp"
@@ -14,13 +17,33 @@
 
 namespace stiff {
 
+// An allocator whose value-less construct() default-initialises, so that resize() leaves elements
+// to be written (and first touched) by the parallel loop that computes them.
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  using std::allocator<T>::allocator;
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    std::allocator_traits<std::allocator<T>>::construct(static_cast<std::allocator<T>&>(*this), p,
+                                                        std::forward<Args>(args)...);
+  }
+};
+
 struct PairSystem {
   const ContactNetwork* network = nullptr;
   bool rotations = false;
   bool geometric = true;
   RattlerRemoval backbone;
   std::vector<ContactState> state;   // per contact, as the static solve assumes it
-  std::vector<PairElement> element;  // per contact; zero for inactive ones
+  std::vector<PairElement, DefaultInitAllocator<PairElement>> element;  // per contact; zero for inactive ones
   std::vector<Matrix6> diagonal;     // per particle: D_P, unknowns (u, theta)
   std::vector<Matrix6> load;         // per particle: L_P, (u, theta) x Voigt strain
   // Contacts joining the same two particles (several images in a small cell), in contact order:
