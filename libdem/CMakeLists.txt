@@ -56,13 +56,14 @@ set_source_files_properties(force/pair_sweep_avx512.cpp PROPERTIES COMPILE_OPTIO
 # includes it.
 set(dem_public_headers
   core/vec.hpp core/voigt.hpp core/cell.hpp core/particles.hpp core/state.hpp
-  contact/contact_law.hpp contact/twist_series.hpp
+  contact/contact_law.hpp contact/hertz_mindlin.hpp contact/kinematics.hpp contact/real.hpp contact/v3.hpp
+  contact/twist_series.hpp
   force/neighbours.hpp force/forces.hpp
   engine/engine.hpp engine/observables.hpp
   protocol/scene.hpp protocol/servo.hpp protocol/stages.hpp protocol/simulation.hpp protocol/probe.hpp
-  io/checkpoint.hpp io/history.hpp)
+  io/checkpoint.hpp io/history.hpp io/atomic_file.hpp io/text_file.hpp)
 set(dem_internal_headers
-  force/pair_sweep.hpp force/simd/pair_kernel.hpp force/simd/pack_scalar.hpp force/simd/pack_avx2.hpp
+  force/pair_sweep.hpp force/workspace.hpp force/simd/pair_kernel.hpp force/simd/pack_scalar.hpp force/simd/pack_avx2.hpp
   force/simd/pack_avx512.hpp
   parallel/team.hpp parallel/cpu_use.hpp parallel/reduce.hpp
   engine/drift.hpp
