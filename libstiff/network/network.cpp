@@ -82,7 +82,7 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
     const Vec3 ds = p.position[j] + pairs.shift[k].cast<double>() - p.position[i];
     const Vec3 l = state.cell.H * ds;
     const double r = l.norm();
-    const double overlap = p.radius[i] + p.radius[j] - r;
+    const double overlap = dem::contact_overlap<dem::Real>(p.radius[i], p.radius[j], r);
     if (overlap <= 0.0) continue;
     const double R_eff = dem::HertzMindlin::effective_radius(p.radius[i], p.radius[j]);
     net.first.push_back(i);

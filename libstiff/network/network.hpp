@@ -45,7 +45,7 @@ struct ContactNetwork {
   // Rotational unknowns exist only when some contact carries tangential stiffness.
   bool rotations() const;
   // Lever arm of particle p in contact c: R - delta/2 (as libdem's torque and slip use it).
-  double arm(std::size_t c, std::int32_t p) const { return radius[p] - 0.5 * overlap[c]; }
+  double arm(std::size_t c, std::int32_t p) const { return dem::lever_arm<dem::Real>(radius[p], overlap[c]); }
   Vec3 contact_force(std::size_t c) const { return normal_force[c] * normal[c] + tangential_force[c]; }
   // Love–Weber stress, tension positive: sigma = -(1/V) sum sym(F (x) l).
   Mat3 stress() const;

@@ -69,7 +69,7 @@ TEST(Engine, EveryForceKernelGivesBitwiseTheSameRun) {
   for (std::size_t r = 1; r < runs.size(); ++r) expect_bitwise_equal(runs.front(), runs[r]);
 }
 
-// The SIMD pair kernels restate contact_law.hpp's arithmetic (libdem/force/simd/pair_kernel.hpp): after
+// The SIMD pair kernels instantiate the law's templates (libdem/contact/) on their packs: after
 // evaluate_forces every pair's force and tangential history must be what the law itself gives,
 // computed here pair by pair from HertzMindlin and tangential_update, on a frictional packing with
 // random velocities and spins and a moving cell, for every kernel this CPU has.
