@@ -82,8 +82,9 @@ void register_solve(CLI::App& app) {
                                           "transversely isotropic constants, with diagnostics.");
   auto a = std::make_shared<SolveArgs>();
   cmd->add_option("checkpoint", a->checkpoint, "Checkpoint file (.h5)")->required();
-  cmd->add_option("--contacts", a->contacts, "frozen: every contact sticks; sliding: contacts at the Coulomb "
-                                             "limit keep sliding in loading")
+  cmd->add_option("--contacts", a->contacts, "frozen: every contact sticks (a frictionless state's with the Mindlin "
+                                             "K_T of mu = 1); sliding: contacts at the Coulomb limit keep sliding in "
+                                             "loading")
       ->check(CLI::IsMember({"frozen", "sliding"}));
   cmd->add_option("--direction", a->direction, "loading or unloading (sliding contacts stick in unloading)")
       ->check(CLI::IsMember({"loading", "unloading"}));
@@ -116,7 +117,12 @@ void register_solve(CLI::App& app) {
     o.iterative.max_iterations = a->max_iterations;
     o.iterative.preconditioner = stiff::parse_preconditioner(a->preconditioner);
     const auto t0 = std::chrono::steady_clock::now();
-    const stiff::ContactNetwork net = stiff::read_network(a->checkpoint);
+    // Frozen means every contact sticks: a frictionless state's contacts get the Mindlin K_T of
+    // mu = 1 (with no stored tangential force), not K_T = 0 (a central-force network).
+    stiff::CheckpointNetwork read = stiff::read_checkpoint_network(a->checkpoint);
+    const bool frictionless_frozen = o.contacts == stiff::ContactMode::frozen && read.checkpoint.state.friction == 0.0;
+    if (frictionless_frozen) read = stiff::read_checkpoint_network(a->checkpoint, 1.0);
+    const stiff::ContactNetwork& net = read.network;
     const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (net.n_contacts() == 0) throw std::runtime_error(a->checkpoint + ": /contacts holds no touching contact");
     stiff::StaticSolveResult r;
@@ -125,6 +131,10 @@ void register_solve(CLI::App& app) {
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(a->checkpoint + ": " + e.what());
     }
+    if (frictionless_frozen)
+      r.warnings.insert(r.warnings.begin(),
+                        "the state is frictionless: frozen gives every contact the sticking (Mindlin) K_T of mu = 1 "
+                        "with no stored tangential force");
     const nlohmann::json j = stiff::report_json(r, a->checkpoint, read_seconds);
     if (!a->out.empty()) stiff::write_report_h5(a->out, r, j);
     if (a->json) std::cout << j.dump(2) << "\n";

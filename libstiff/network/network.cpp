@@ -70,7 +70,10 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
   for (std::size_t a = 0; a < p.size(); ++a) net.position[a] = state.cell.H * p.position[a];
   const bool friction = law.friction > 0.0;
   const dem::PairList& pairs = state.pairs;
-  if (friction && state.history.tangential_force.size() != pairs.size()) {
+  // A frictionless state linearised with friction (every contact sticking, the frozen case) has
+  // no tangential force to carry: its contacts start with f_T = 0 and the Mindlin K_T.
+  const bool history = friction && state.friction > 0.0;
+  if (history && state.history.tangential_force.size() != pairs.size()) {
     std::ostringstream msg;
     msg << "contact network: the state has friction " << law.friction << " but tangential history for "
         << state.history.tangential_force.size() << " of " << pairs.size() << " pairs";
@@ -98,12 +101,12 @@ ContactNetwork network_from_state(const dem::State& state, const dem::HertzMindl
     if (friction) {
       // Carried into the current frame exactly as a zero increment of apply_increment would:
       // the network is then the base point of the residual it linearises.
-      const Vec3& n_old = state.history.normal[k];
+      const Vec3 n_old = history ? state.history.normal[k] : Vec3::Zero();
       net.tangential_force.push_back(n_old.squaredNorm() > 0
                                          ? dem::carry_tangential(state.history.tangential_force[k], n_old, n, 0.0)
                                          : Vec3::Zero());
       net.tangential_stiffness.push_back(law.tangential_stiffness(overlap, R_eff));
-      net.sliding.push_back(state.history.sliding[k]);
+      net.sliding.push_back(history ? state.history.sliding[k] : 0);
     } else {
       net.tangential_force.push_back(Vec3::Zero());
       net.tangential_stiffness.push_back(0.0);

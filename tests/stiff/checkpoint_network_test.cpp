@@ -102,3 +102,32 @@ TEST(CapTolerance, MarksContactsJustBelowTheCapAndKeepsFlags) {
 }
 
 }  // namespace
+
+// Frozen means every contact sticks, also for a frictionless state: linearised with friction,
+// its contacts carry no tangential force but get the Mindlin K_T (not the central-force K_T = 0),
+// and the solve then has rotational unknowns.
+TEST(CheckpointNetwork, AFrictionlessStateFrozenSticksWithTheMindlinStiffness) {
+  const double R = 1e-4;
+  std::mt19937_64 rng(62);
+  const dem::State s = disordered_fcc(3, 2 * R * (1 - 2e-3), R, 2e-4, 1e-3, glass(0.0), rng);
+  ASSERT_EQ(s.friction, 0.0);
+  ASSERT_TRUE(s.history.tangential_force.empty());
+  const stiff::ContactNetwork central = stiff::network_from_state(s, glass(0.0));
+  const stiff::ContactNetwork sticking = stiff::network_from_state(s, glass(1.0));
+  ASSERT_GT(sticking.n_contacts(), 0u);
+  ASSERT_EQ(sticking.n_contacts(), central.n_contacts());
+  for (std::size_t c = 0; c < sticking.n_contacts(); ++c) {
+    EXPECT_EQ(central.tangential_stiffness[c], 0.0);
+    EXPECT_DOUBLE_EQ(sticking.tangential_stiffness[c],
+                     glass(1.0).tangential_stiffness(sticking.overlap[c], dem::HertzMindlin::effective_radius(
+                         sticking.radius[sticking.first[c]], sticking.radius[sticking.second[c]])));
+    EXPECT_EQ(sticking.tangential_force[c].norm(), 0.0);
+    EXPECT_EQ(sticking.sliding[c], 0);
+  }
+  EXPECT_FALSE(central.rotations());
+  EXPECT_TRUE(sticking.rotations());
+  stiff::SolveOptions o;
+  const double G_central = stiff::shear_modulus(stiff::static_solve(central, o).A);
+  const double G_sticking = stiff::shear_modulus(stiff::static_solve(sticking, o).A);
+  EXPECT_GT(G_sticking, 1.2 * G_central);  // tangential springs stiffen shear
+}
