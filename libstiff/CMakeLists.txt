@@ -65,3 +65,9 @@ list(TRANSFORM stiff_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 target_sources(stiff
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${stiff_public_headers}
   PRIVATE FILE_SET internal TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${stiff_internal_headers})
+# Eigen's IncompleteLUT returns its info() before any factorisation has set it (IterativeSolverBase
+# reads it after analyzePattern): an uninitialised enum that UBSan's enum check reports. Not ours,
+# and harmless (factorize sets it before it matters); the check stays on everywhere else.
+if(GRANSTIFF_SANITIZE)
+  set_source_files_properties(linear/iterative.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum")
+endif()

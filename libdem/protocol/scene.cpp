@@ -4,13 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
 
 #include <toml++/toml.h>
+
+#include "libdem/io/text_file.hpp"
 
 namespace dem {
 
@@ -21,8 +22,7 @@ constexpr std::int64_t max_particles = std::int64_t{1} << 27;
 // An upper estimate of what a particle costs with friction: its state, the pair list (~8 pairs),
 // the tangential history, the force routine's records and a checkpoint's buffers.
 constexpr double bytes_per_particle = 2500;
-// A scene is a short text; a larger file is not one (a device, a data file given by mistake).
-constexpr std::size_t max_scene_bytes = 1 << 20;
+
 
 // A value echoed in a message, with control characters (a NUL would end the message) escaped.
 std::string printable(const std::string& s) {
@@ -152,6 +152,7 @@ constexpr double force_ratio_floor = 1e-12;
 // Checkpoint labels become file names in the run folder (<label>.h5, or <label>-<k>.h5 for star
 // points): a plain name, not a path, and not one of the files a run writes itself.
 void check_label(TableReader& r, const std::string& key, const std::string& label) {
+  if (!r.node(key)) return;  // the default label, ours
   const toml::node& node = *r.node(key);
   if (label.size() > 100) r.fail(node, key, "is longer than 100 characters");
   for (const char c : label)
@@ -337,15 +338,12 @@ Scene parse_scene(const std::string& text, const std::string& path) {
 }
 
 Scene read_scene(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError("scene " + path + ": cannot be opened");
-  std::string text(max_scene_bytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad()) throw SceneError("scene " + path + ": cannot be read");
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  if (text.size() > max_scene_bytes)
-    throw SceneError("scene " + path + ": larger than " + std::to_string(max_scene_bytes >> 20) +
-                     " MiB, not a scene file");
+  std::string text;
+  try {
+    text = read_text(path);
+  } catch (const std::runtime_error& e) {
+    throw SceneError(std::string("scene ") + e.what());
+  }
   return parse_scene(text, path);
 }
 

@@ -114,6 +114,6 @@ TEST(Scene, AFileThatIsNotASceneIsRefusedWithoutReadingItAll) {
     read_scene("/dev/zero");
     FAIL();
   } catch (const SceneError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/dev/zero: larger than 1 MiB"));
+    EXPECT_THAT(e.what(), HasSubstr("scene /dev/zero: larger than 1048576 bytes"));
   }
 }
