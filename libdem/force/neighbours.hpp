@@ -39,7 +39,7 @@ PairList build_pairs(Particles& particles, const Cell& cell, double skin);
 
 // True when some pair not in the list could have come into contact: twice the largest
 // fluctuation displacement since the build plus the stretch of any branch by the cell's
-// deformation since the build exceed the skin (DESIGN.md §7).
+// deformation since the build exceed the skin (docs/design.md "The Verlet list").
 bool needs_rebuild(const PairList& pairs, const Particles& particles, const Cell& cell);
 // The same criterion given the largest squared Cartesian displacement H (s - s_build) since the
 // build, for a caller that measures it while it moves the particles anyway.
