@@ -121,7 +121,9 @@ void register_solve(CLI::App& app) {
     // mu = 1 (with no stored tangential force), not K_T = 0 (a central-force network).
     stiff::CheckpointNetwork read = stiff::read_checkpoint_network(a->checkpoint);
     const bool frictionless_frozen = o.contacts == stiff::ContactMode::frozen && read.checkpoint.state.friction == 0.0;
-    if (frictionless_frozen) read = stiff::read_checkpoint_network(a->checkpoint, 1.0);
+    if (frictionless_frozen)
+      read.network = stiff::network_from_state(read.checkpoint.state,
+                                               dem::HertzMindlin::of(read.checkpoint.meta.material, 1.0));
     const stiff::ContactNetwork& net = read.network;
     const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (net.n_contacts() == 0) throw std::runtime_error(a->checkpoint + ": /contacts holds no touching contact");

@@ -36,9 +36,9 @@ struct Checkpoint {
 };
 
 // Validates the state (the same checks read_checkpoint applies: a state that could not be read
-// back is never written), writes `path`.tmp-<pid>-<n> in the same folder, fsyncs it, then
-// renames it into place: a reader never sees a half-written file, and an existing file at
-// `path` survives a failed write. Throws CheckpointError naming `path` (temp file removed).
+// back is never written) and writes it through write_file_atomically (atomic_file.hpp): a reader
+// never sees a half-written file, and an existing file at `path` survives a failed write. Throws
+// CheckpointError naming `path`.
 void write_checkpoint(const std::string& path, const State& state, const Observables& observables,
                       const CheckpointMeta& meta);
 

@@ -152,8 +152,9 @@ constexpr double force_ratio_floor = 1e-12;
 // Checkpoint labels become file names in the run folder (<label>.h5, or <label>-<k>.h5 for star
 // points): a plain name, not a path, and not one of the files a run writes itself.
 void check_label(TableReader& r, const std::string& key, const std::string& label) {
-  if (!r.node(key)) return;  // the default label, ours
-  const toml::node& node = *r.node(key);
+  const toml::node* given = r.node(key);
+  if (!given) return;  // the default label, ours
+  const toml::node& node = *given;
   if (label.size() > 100) r.fail(node, key, "is longer than 100 characters");
   for (const char c : label)
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))

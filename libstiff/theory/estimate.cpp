@@ -33,4 +33,10 @@ SymmetryDiagnostics symmetry_diagnostics(const Matrix6& A, const Matrix6& A_affi
   return d;
 }
 
+void finish_estimate(TheoryEstimate& est, const std::vector<unsigned>& stop, std::size_t n_sliding, double seconds) {
+  est.admissibility = admissibility_of(stop, n_sliding);
+  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
+  est.seconds = seconds;
+}
+
 }  // namespace stiff

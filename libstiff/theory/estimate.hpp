@@ -49,4 +49,9 @@ Admissibility admissibility_of(const std::vector<unsigned>& stop_sliding_columns
 // defect, affine_defect, fluctuation_defect and ti of A with affine part A_affine (floor untouched).
 SymmetryDiagnostics symmetry_diagnostics(const Matrix6& A, const Matrix6& A_affine);
 
+// What every estimate ends with once its A and A_affine are summed: the admissibility of its sliding
+// contacts, its symmetry diagnostics and the seconds since it started.
+void finish_estimate(TheoryEstimate& est, const std::vector<unsigned>& stop_sliding_columns, std::size_t n_sliding,
+                     double seconds);
+
 }  // namespace stiff

@@ -188,9 +188,7 @@ TheoryEstimate statistical_estimate(const PairSystem& S, const SolveOptions& opt
     ++est.n_pairs;
     est.n_pseudo_inverse += pseudo[c];
   }
-  est.admissibility = admissibility_of(stop, S.n_sliding);
-  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
-  est.seconds = seconds_since(t0);
+  finish_estimate(est, stop, S.n_sliding, seconds_since(t0));
   return est;
 }
 

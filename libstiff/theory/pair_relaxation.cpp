@@ -14,9 +14,7 @@ TheoryEstimate affine_estimate(const PairSystem& S, const SolveOptions& opt) {
   std::vector<unsigned> stop(S.state.size(), 0);
   for (std::size_t c = 0; c < S.state.size(); ++c)
     if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, Matrix12x6::Zero(), opt.column_sign);
-  est.admissibility = admissibility_of(stop, S.n_sliding);
-  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
-  est.seconds = seconds_since(t0);
+  finish_estimate(est, stop, S.n_sliding, seconds_since(t0));
   return est;
 }
 
@@ -45,9 +43,7 @@ TheoryEstimate pair_relaxation(const PairSystem& S, const SolveOptions& opt) {
     ++est.n_pairs;
     est.n_pseudo_inverse += pseudo[c];
   }
-  est.admissibility = admissibility_of(stop, S.n_sliding);
-  est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
-  est.seconds = seconds_since(t0);
+  finish_estimate(est, stop, S.n_sliding, seconds_since(t0));
   return est;
 }
 
