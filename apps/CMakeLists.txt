@@ -12,6 +12,8 @@ add_executable(granstiff
   pipeline_verdicts.cpp
   tensor_summary.cpp
   progress.cpp
+  python_script.cpp
+  nearest_name.cpp
 )
 target_link_libraries(granstiff PRIVATE stiff dem CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(granstiff PRIVATE -Wall -Wextra)
@@ -24,6 +26,7 @@ add_dependencies(granstiff git_hash)
 # The figure script of `granstiff plot`, next to the binary (configure_file re-copies it on change).
 configure_file(python/plot_run.py ${CMAKE_BINARY_DIR}/bin/granstiff_plot_run.py COPYONLY)
 configure_file(python/pipeline_report.py ${CMAKE_BINARY_DIR}/bin/granstiff_pipeline_report.py COPYONLY)
+configure_file(python/figure_style.py ${CMAKE_BINARY_DIR}/bin/granstiff_figure_style.py COPYONLY)
 
 # The scenes `granstiff pipeline` runs without a SCENE argument, embedded in the binary (re-read
 # whenever a scene file changes: CMAKE_CONFIGURE_DEPENDS).

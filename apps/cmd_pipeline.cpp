@@ -1,11 +1,9 @@
 // granstiff pipeline [SCENE] --out DIR [--quick] [--probes] [--seeds K] ...
 // Simulate the scene for K seeds (or reuse DIR's checkpoints when they are current), analyse every
 // star point (apps/pipeline_cases.cpp), collect the results (results.csv, results.h5) and write
-// DIR/report.md with its figures (apps/python/pipeline_report.py, run by Debian's python3).
+// DIR/report.md with its figures (apps/python/pipeline_report.py, run by the Python find_python finds).
 #include "apps/version.hpp"
 #include <omp.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -18,6 +16,7 @@
 #include "apps/commands.hpp"
 #include "apps/embedded_scenes.hpp"
 #include "apps/pipeline.hpp"
+#include "apps/python_script.hpp"
 #include "libstiff/solve/stopwatch.hpp"
 #include "apps/progress.hpp"
 #include "libdem/io/atomic_file.hpp"
@@ -106,34 +105,11 @@ bool all_star_points(const fs::path& dir, const dem::TriaxialStage& t) {
   return fs::exists(dir / "history.h5");
 }
 
-fs::path script_next_to_binary(const std::string& name) {
-  const fs::path exe = fs::read_symlink("/proc/self/exe");
-  const fs::path script = exe.parent_path() / name;
-  if (!fs::exists(script))
-    throw std::runtime_error("pipeline: the report script " + script.string() + " is missing (rebuild granstiff)");
-  return script;
-}
-
-void run_report_script(const fs::path& dir) {
-  const std::string python = "/usr/bin/python3", script = script_next_to_binary("granstiff_pipeline_report.py");
-  std::vector<std::string> args = {python, script, dir.string()};
-  std::fflush(stdout);
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("pipeline: cannot start " + python);
-  if (pid == 0) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    ::execv(python.c_str(), argv.data());
-    std::fprintf(stderr, "granstiff: error: pipeline: cannot run %s (install python3-matplotlib, python3-h5py and "
-                         "python3-numpy: scripts/setup)\n", python.c_str());
-    ::_exit(127);
-  }
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error("pipeline: the report script " + script + " failed (exit status " +
-                             std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")");
+void run_report_script(const fs::path& dir, const std::string& python) {
+  const fs::path script = script_next_to_binary("granstiff_pipeline_report.py", "pipeline");
+  if (const int status = run_python(python, script, {dir.string()}, "pipeline"); status != 0)
+    throw std::runtime_error("pipeline: the report script " + script.string() + " failed (exit status " +
+                             std::to_string(status) + ", run by " + python + ")");
 }
 
 void write_json(const fs::path& p, const json& j) {
@@ -173,10 +149,12 @@ void run(const PipelineArgs& a) {
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error("pipeline: --out " + a.out + ": cannot create the directory (" + ec.message() + ")");
 
+  // Found before the long part, so that a missing matplotlib is said at once.
+  const std::string python = a.no_report && !a.report_only ? "" : find_python("pipeline");
   if (a.report_only) {
     if (!fs::exists(dir / "results.csv") || !fs::exists(dir / "pipeline.json"))
       throw std::runtime_error("pipeline: --report-only: " + a.out + " has no results.csv / pipeline.json yet");
-    run_report_script(dir);
+    run_report_script(dir, python);
     std::printf("report: %s\n", (dir / "report.md").c_str());
     return;
   }
@@ -318,7 +296,7 @@ void run(const PipelineArgs& a) {
     fs::remove(accuracy_csv);
   }
   write_json(dir / "pipeline.json", run_info);
-  if (!a.no_report) run_report_script(dir);
+  if (!a.no_report) run_report_script(dir, python);
   std::printf("results: %s, %s (%zu rows)\n", (dir / "results.csv").c_str(), (dir / "results.h5").c_str(), rows.size());
   if (!a.no_report) std::printf("report: %s\n", (dir / "report.md").c_str());
   std::printf("pipeline: %.1f s\n", seconds_since(t_start));

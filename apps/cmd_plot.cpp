@@ -1,6 +1,6 @@
 // granstiff plot RUN_DIR [--out DIR]: the path figures of a triaxial run, drawn by
-// plot_run.py (Debian's matplotlib and h5py, run with the system /usr/bin/python3). The script
-// is copied next to the granstiff binary at build time.
+// plot_run.py (matplotlib and h5py, with the Python find_python finds). The script is copied next
+// to the granstiff binary at build time.
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,20 +10,9 @@
 #include <vector>
 
 #include "apps/commands.hpp"
+#include "apps/python_script.hpp"
 
 namespace granstiff {
-
-namespace {
-
-std::string plot_script() {
-  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe");
-  const std::filesystem::path script = exe.parent_path() / "granstiff_plot_run.py";
-  if (!std::filesystem::exists(script))
-    throw std::runtime_error("plot: the figure script " + script.string() + " is missing (rebuild granstiff)");
-  return script.string();
-}
-
-}  // namespace
 
 void register_plot(CLI::App& app) {
   auto* cmd = app.add_subcommand(
@@ -41,7 +30,8 @@ void register_plot(CLI::App& app) {
                                        "(a star point's own Phi0 is used otherwise)")
       ->check(CLI::PositiveNumber);
   cmd->callback([opt] {
-    const std::string python = "/usr/bin/python3", script = plot_script();
+    const std::string script = script_next_to_binary("granstiff_plot_run.py", "plot").string();
+    const std::string python = find_python("plot");
     std::vector<std::string> args = {python, script, opt->run};
     if (!opt->out.empty()) args.insert(args.end(), {"--out", opt->out});
     if (opt->phi0 > 0) {
@@ -52,8 +42,8 @@ void register_plot(CLI::App& app) {
     std::vector<char*> argv;
     for (auto& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);
-    ::execv(python.c_str(), argv.data());
-    throw std::runtime_error("plot: cannot run " + python + " (install python3-matplotlib and python3-h5py: scripts/setup)");
+    ::execv(python.c_str(), argv.data());  // the script's exit status is granstiff's
+    throw std::runtime_error("plot: cannot run " + python + " " + script);
   });
 }
 

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "apps/commands.hpp"
+#include "apps/progress.hpp"
 #include "apps/tensor_summary.hpp"
 #include "libstiff/network/network.hpp"
 #include "libstiff/solve/report.hpp"
@@ -102,7 +103,7 @@ void register_solve(CLI::App& app) {
   cmd->add_option("--max-iterations", a->max_iterations, "iterative solvers: cap per strain column (0: 2 x unknowns)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--preconditioner", a->preconditioner,
-                  "iterative solvers: auto (block-jacobi for cg, ilut otherwise), jacobi, block-jacobi, ichol, ilut")
+                  "iterative solvers: auto (block-jacobi, for every solver), jacobi, block-jacobi, ichol (for a symmetric K), ilut (not with cg)")
       ->check(CLI::IsMember({"auto", "jacobi", "block-jacobi", "ichol", "ilut"}));
   cmd->add_flag("--json", a->json, "Print one JSON object (documented in docs/stiffness.md)");
   cmd->add_option("--out", a->out, "Also store the tensors and the report in this HDF5 file");
@@ -128,11 +129,16 @@ void register_solve(CLI::App& app) {
     const double read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (net.n_contacts() == 0) throw std::runtime_error(a->checkpoint + ": /contacts holds no touching contact");
     stiff::StaticSolveResult r;
+    ProgressBar bar;  // drawn only on a terminal
+    o.progress = [&bar](double fraction, const std::string& phase) { bar.update(fraction, phase, true); };
     try {
       r = stiff::static_solve(net, o);
     } catch (const std::invalid_argument& e) {
+      bar.finish();
       throw std::runtime_error(a->checkpoint + ": " + e.what());
     }
+    bar.finish();
+    r.options.progress = nullptr;
     if (frictionless_frozen)
       r.warnings.insert(r.warnings.begin(),
                         "the state is frictionless: frozen gives every contact the sticking (Mindlin) K_T of mu = 1 "

@@ -10,10 +10,10 @@ namespace granstiff {
 ProgressBar::ProgressBar()
     : tty_(isatty(fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
 
-void ProgressBar::update(double fraction, const std::string& status) {
+void ProgressBar::update(double fraction, const std::string& status, bool immediately) {
   if (!tty_) return;
   const auto now = std::chrono::steady_clock::now();
-  if (drawn_ && now - last_draw_ < std::chrono::milliseconds(200)) return;
+  if (!immediately && drawn_ && now - last_draw_ < std::chrono::milliseconds(200)) return;  // 5 redraws a second
   last_draw_ = now;
   drawn_ = true;
   fraction = std::clamp(fraction, 0.0, 1.0);

@@ -8,7 +8,8 @@ namespace granstiff {
 class ProgressBar {
  public:
   ProgressBar();
-  void update(double fraction, const std::string& status);
+  // `immediately`: draw even within 200 ms of the last line (a new phase of a long solve).
+  void update(double fraction, const std::string& status, bool immediately = false);
   void finish();
 
  private:

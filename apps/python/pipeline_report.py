@@ -19,6 +19,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import granstiff_figure_style as style_of_figures  # noqa: E402
+
 CONSTANTS = ["A1111", "A3333", "A1122", "A1133", "A3311", "A2323", "A1212"]
 MARKERS = ["o", "s", "^", "D", "v", "x", "+", "P", "*", "<", ">"]
 LINES = ["-", "--", "-.", ":"]
@@ -111,15 +114,15 @@ def plot_constants(rows, cases, stars, gphi, style, path):
             if x:
                 ax.errorbar(x, y, yerr=e, capsize=3, ms=4, label=case, **style[case])
         ax.set_title(name)
-        ax.set_xlabel("γ/Φ0")
         ax.set_ylabel("GPa")
-        ax.set_xscale("symlog", linthresh=0.05)
+        style_of_figures.gamma_axis(ax, gphi.values())
         ax.grid(alpha=0.3)
     axes.flat[-1].axis("off")
-    axes.flat[-2].legend(loc="center left", bbox_to_anchor=(1.05, 0.5), fontsize=8)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    axes.flat[-1].legend(handles, labels, loc="center", title="case")
     fig.suptitle("TI constants against γ/Φ0 (mean ± SD over seeds)")
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -151,19 +154,17 @@ def plot_a1133_a3311(rows, run, stars, gphi, style, path):
                 e.append(0 if math.isnan(se) else se)
         if x:
             ax2.errorbar(x, y, yerr=e, capsize=3, ls=ls, marker="o", ms=4, color=style[case]["color"], label=case)
-    ax1.set_xlabel("γ/Φ0")
     ax1.set_ylabel("GPa")
     ax1.set_title("A1133 and A3311 (mean ± SD over seeds)")
-    ax1.legend(fontsize=7)
+    ax1.legend(fontsize=8)
     ax2.axhline(0, color="k", lw=0.8)
-    ax2.set_xlabel("γ/Φ0")
     ax2.set_title("(A1133 − A3311)/A1133, paired per seed (mean ± SE)")
-    ax2.legend(fontsize=7)
+    ax2.legend(fontsize=8)
     for ax in (ax1, ax2):
-        ax.set_xscale("symlog", linthresh=0.05)
+        style_of_figures.gamma_axis(ax, gphi.values())
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -182,14 +183,13 @@ def plot_defect(rows, cases, stars, gphi, style, path):
             ax.errorbar(x, y, yerr=[np.array(y) - lo, np.array(hi) - y], capsize=3, label=case, ms=4,
                         **style[case])
     ax.set_yscale("log")
-    ax.set_xscale("symlog", linthresh=0.05)
-    ax.set_xlabel("γ/Φ0")
+    style_of_figures.gamma_axis(ax, gphi.values())
     ax.set_ylabel("‖A_ijkl − A_klij‖ / ‖A‖")
     ax.set_title("Major-symmetry defect (mean, range over seeds)")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    style_of_figures.legend_beside(fig, ax)
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -221,12 +221,11 @@ def plot_tolerance(rows, run, stars, gphi, path):
     ax1.set_title("sliding loading: (A1133 − A3311)/A1133 (mean over seeds)")
     ax2.set_title("fraction of active contacts assumed sliding")
     for ax in (ax1, ax2):
-        ax.set_xlabel("γ/Φ0")
-        ax.set_xscale("symlog", linthresh=0.05)
+        style_of_figures.gamma_axis(ax, gphi.values())
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
@@ -382,9 +381,9 @@ def accuracy_lines(out_dir, run, fig_dir):
     ax.set_ylabel("‖A − A_ref‖ / ‖A_ref‖")
     ax.set_title(f"seed {info['seed']}, star {info['star_index']} (γ/Φ0 = {info['gamma_over_phi0']:.3g}), μ = 1")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+    style_of_figures.legend_beside(fig, ax)
     fig.tight_layout()
-    fig.savefig(os.path.join(fig_dir, "accuracy.png"), dpi=80)
+    fig.savefig(os.path.join(fig_dir, "accuracy.png"), bbox_inches="tight")
     plt.close(fig)
     lines = [f"At star point {info['star_index']} of seed {info['seed']} (`{info['checkpoint']}`, "
              f"γ/Φ0 = {info['gamma_over_phi0']:.3g}), every contact sticking (μ = 1, prestress terms on): each way "
@@ -436,6 +435,7 @@ def timing_lines(rows, run):
 def main():
     if len(sys.argv) != 2:
         fail("usage: granstiff_pipeline_report.py DIR")
+    style_of_figures.apply()
     out_dir = sys.argv[1]
     try:
         with open(os.path.join(out_dir, "pipeline.json")) as f:

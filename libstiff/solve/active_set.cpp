@@ -172,6 +172,13 @@ void settle_active_set(const ContactNetwork& net, const NetworkSetup& setup, con
       else ms.push_back(m);
     }
     if (ms.empty()) break;
+    if (opt.progress) {
+      std::size_t flips = 0;
+      for (int m : ms) flips += runs[m].violators.size();
+      opt.progress(0.6 + 0.4 * (6.0 - static_cast<double>(ms.size())) / 6.0,
+                   "active set: " + std::to_string(ms.size()) + " columns unsettled, " + std::to_string(flips) +
+                       " slip states to flip");
+    }
     std::array<PreparedSystem, 6> col_sys;
     std::array<ColumnsSolved, 6> again;
     std::array<bool, 6> resolved{};

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include "libstiff/network/rattlers.hpp"
 #include "libstiff/solve/prepared_system.hpp"
@@ -32,6 +33,10 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   R.n_contacts = net.n_contacts();
   R.rotations = net.rotations();
   const bool sliding = opt.contacts == ContactMode::sliding;
+  const auto say = [&opt](double fraction, const std::string& phase) {
+    if (opt.progress) opt.progress(fraction, phase);
+  };
+  say(0, "removing rattlers, numbering the unknowns");
 
   // Prepare: rattlers out, the unknowns numbered with one particle pinned, the slip states
   // assumed, K and L assembled, floppy spins tethered, rotations scaled.
@@ -42,7 +47,9 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   R.pinned_particle = setup.dofs.pinned;
   R.n_unknowns = static_cast<std::size_t>(setup.dofs.size);
   for (auto s : setup.states) R.n_sliding += s == ContactState::sliding;
+  say(0.05, "assembling K (" + std::to_string(R.n_unknowns) + " unknowns)");
   PreparedSystem system = prepare_system(net, setup, setup.states, opt, R.timings);
+  say(0.15, "solving the six strain columns");
 
   // Factor or iterate, all six strain columns at once. The consistent sliding solve re-solves
   // columns on nearby matrices: the factors are kept for that.
@@ -57,7 +64,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
 
   // Active set: whether the assumed slip states agree with each column's increment, and with
   // --consistent the columns re-solved (and their tangent re-taken) until they do.
-  if (sliding) settle_active_set(net, setup, opt, solved, factors, system.D, R, quality);
+  if (sliding) say(0.6, "checking the slip states"), settle_active_set(net, setup, opt, solved, factors, system.D, R, quality);
 
   // The state the tangent is taken at, and the verdict.
   network_stress(net, setup.rattlers, R);

@@ -3,6 +3,7 @@
 // exact Jacobians, floppy spins tethered, one factorisation for all six columns, then
 // A = S_E - S_q K^-1 L and its diagnostics. Nothing here is silent: every fallback is reported.
 #include <array>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,8 @@ struct SolveOptions {
   // Sense of column m's increment in the consistency check (+1: +eps^(m), -1: -eps^(m)); A's
   // column is d sigma / d eps either way, only the active set it is the tangent of changes.
   std::array<double, 6> column_sign = {1, 1, 1, 1, 1, 1};
+  // Told between the solve's phases (a rough fraction done, what comes next), for a progress line.
+  std::function<void(double fraction, const std::string& phase)> progress;
 };
 
 // Whether the assumed slip states agree with the solved increment, for one strain column.

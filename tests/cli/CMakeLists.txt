@@ -67,6 +67,10 @@ add_test(NAME cli_plot_run
                  "rm -rf \"$PLOT_OUT\" && \"$0\" plot \"$1\" --out \"$PLOT_OUT\" && for f in path_q path_k path_p path_quasistatic; do test -s \"$PLOT_OUT/$f.png\" || exit 1; done"
                  $<TARGET_FILE:granstiff> ${tiny_triaxial_out})
 set_tests_properties(cli_plot_run PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)
+# Exit statuses 0/1/2, the nearest subcommand, and how the figures' Python is found.
+add_test(NAME cli_exit_status_and_python
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_exit_status.py $<TARGET_FILE:granstiff> ${tiny_triaxial_out})
+set_tests_properties(cli_exit_status_and_python PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)
 add_test(NAME cli_plot_not_a_run COMMAND $<TARGET_FILE:granstiff> plot ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli_plot_not_a_run PROPERTIES PASS_REGULAR_EXPRESSION "granstiff plot: error: history .*history.h5")
 # granstiff solve with an iterative backend on the tiny scene's packing: the JSON names it.
@@ -75,6 +79,9 @@ add_test(NAME cli_solve_iterative
                  --tolerance 1e-6 --json)
 set_tests_properties(cli_solve_iterative PROPERTIES FIXTURES_REQUIRED cli_tiny
   PASS_REGULAR_EXPRESSION "\"backend\": \"cg\".*\"converged\": true")
+add_test(NAME cli_solve_progress_on_a_terminal
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_progress.py $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
+set_tests_properties(cli_solve_progress_on_a_terminal PROPERTIES FIXTURES_REQUIRED cli_tiny)
 add_test(NAME cli_solve_cg_refuses_nonsymmetric
          COMMAND $<TARGET_FILE:granstiff> solve ${tiny_out}/isotropic.h5 --solver cg)
 set_tests_properties(cli_solve_cg_refuses_nonsymmetric PROPERTIES FIXTURES_REQUIRED cli_tiny
