@@ -6,6 +6,7 @@ add_executable(granstiff
   cmd_plot.cpp
   cmd_probe.cpp
   cmd_pipeline.cpp
+  cmd_import.cpp
   pipeline_cases.cpp
   pipeline_accuracy.cpp
   pipeline_results.cpp
@@ -15,7 +16,7 @@ add_executable(granstiff
   python_script.cpp
   nearest_name.cpp
 )
-target_link_libraries(granstiff PRIVATE stiff dem CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(granstiff PRIVATE stiff dem CLI11::CLI11 nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
 target_compile_options(granstiff PRIVATE -Wall -Wextra)
 target_include_directories(granstiff PRIVATE ${PROJECT_SOURCE_DIR})
 target_include_directories(granstiff SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})

@@ -9,4 +9,5 @@ void register_solve(CLI::App& app);  // apps/cmd_solve.cpp (libstiff)
 void register_plot(CLI::App& app);   // apps/cmd_plot.cpp (runs apps/python/plot_run.py)
 void register_probe(CLI::App& app);  // apps/cmd_probe.cpp (libdem probes, libstiff report)
 void register_pipeline(CLI::App& app);  // apps/cmd_pipeline.cpp (simulate, analyse, report)
+void register_import(CLI::App& app);    // apps/cmd_import.cpp (other programs' packings)
 }  // namespace granstiff

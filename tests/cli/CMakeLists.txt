@@ -79,6 +79,11 @@ add_test(NAME cli_solve_iterative
                  --tolerance 1e-6 --json)
 set_tests_properties(cli_solve_iterative PROPERTIES FIXTURES_REQUIRED cli_tiny
   PASS_REGULAR_EXPRESSION "\"backend\": \"cg\".*\"converged\": true")
+# granstiff import: arrays, LAMMPS data and dump files of the tiny packing give its A back.
+add_test(NAME cli_import_round_trips
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_import.py $<TARGET_FILE:granstiff>
+                 ${tiny_out}/isotropic.h5 ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml ${PROJECT_BINARY_DIR}/test-scratch/cli-import)
+set_tests_properties(cli_import_round_trips PROPERTIES FIXTURES_REQUIRED cli_tiny TIMEOUT 300)
 add_test(NAME cli_solve_progress_on_a_terminal
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_progress.py $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
 set_tests_properties(cli_solve_progress_on_a_terminal PROPERTIES FIXTURES_REQUIRED cli_tiny)

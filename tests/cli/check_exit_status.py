@@ -23,7 +23,7 @@ def check(args, status, pattern, env=None):
 check(["simulat"], 2, r"^granstiff: error: no subcommand 'simulat' \(did you mean 'simulate'\?\)")
 check(["sovle", "x.h5"], 2, r"did you mean 'solve'")
 check(["pipe"], 2, r"did you mean 'pipeline'")
-check(["frobnicate"], 2, r"no subcommand 'frobnicate'; the subcommands are: simulate inspect solve plot probe pipeline")
+check(["frobnicate"], 2, r"no subcommand 'frobnicate'; the subcommands are: simulate inspect solve plot probe pipeline import ")
 check([], 2, r"granstiff: error: A subcommand is required")
 check(["solve"], 2, r"^granstiff solve: error: checkpoint is required \(granstiff solve --help\)")
 check(["solve", "x.h5", "--contacts", "bogus"], 2, r"granstiff solve: error: --contacts: bogus")
