@@ -7,6 +7,7 @@ add_executable(granstiff
   cmd_probe.cpp
   cmd_pipeline.cpp
   cmd_import.cpp
+  cmd_export.cpp
   pipeline_cases.cpp
   pipeline_accuracy.cpp
   pipeline_results.cpp

@@ -10,4 +10,5 @@ void register_plot(CLI::App& app);   // apps/cmd_plot.cpp (runs apps/python/plot
 void register_probe(CLI::App& app);  // apps/cmd_probe.cpp (libdem probes, libstiff report)
 void register_pipeline(CLI::App& app);  // apps/cmd_pipeline.cpp (simulate, analyse, report)
 void register_import(CLI::App& app);    // apps/cmd_import.cpp (other programs' packings)
+void register_export(CLI::App& app);    // apps/cmd_export.cpp (files for ParaView and others)
 }  // namespace granstiff

@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   CLI::App app{
       "granstiff: measures the incremental stiffness tensor A_ijkl of stressed granular packings.\n"
       "simulate a scene (DEM) -> checkpoints; inspect a checkpoint; solve its contact network; probe it by DEM;\n"
-      "plot a run's path; pipeline: all of it for every star point, with a report; import another program's packing.\n"
+      "plot a run's path; pipeline: all of it for every star point, with a report; import another program's packing; export one for ParaView.\n"
       "Exit status: 0 done, 1 failed (the reason on stderr), 2 a wrong command line."};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(GRANSTIFF_VERSION_STRING));
@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   granstiff::register_probe(app);
   granstiff::register_pipeline(app);
   granstiff::register_import(app);
+  granstiff::register_export(app);
   if (refuse_unknown_subcommand(app, argc, argv)) return kUsage;
   try {
     app.parse(argc, argv);

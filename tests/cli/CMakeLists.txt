@@ -84,6 +84,11 @@ add_test(NAME cli_import_round_trips
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_import.py $<TARGET_FILE:granstiff>
                  ${tiny_out}/isotropic.h5 ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml ${PROJECT_BINARY_DIR}/test-scratch/cli-import)
 set_tests_properties(cli_import_round_trips PROPERTIES FIXTURES_REQUIRED cli_tiny TIMEOUT 300)
+# granstiff export vtk: VTK's reader opens the files with the checkpoint's counts and values.
+add_test(NAME cli_export_vtk_read_by_vtk
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_export_vtk.py $<TARGET_FILE:granstiff>
+                 ${tiny_out}/isotropic.h5 ${PROJECT_BINARY_DIR}/test-scratch/cli-export-vtk)
+set_tests_properties(cli_export_vtk_read_by_vtk PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77)
 add_test(NAME cli_solve_progress_on_a_terminal
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_progress.py $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
 set_tests_properties(cli_solve_progress_on_a_terminal PROPERTIES FIXTURES_REQUIRED cli_tiny)
