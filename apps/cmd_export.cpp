@@ -1,28 +1,37 @@
-// granstiff export vtk CHECKPOINT --out DIR: a checkpoint for ParaView / VTK (libdem/io/export_vtkhdf.hpp).
+// granstiff export vtk|lammps CHECKPOINT --out DIR: a checkpoint for ParaView / VTK
+// (libdem/io/export_vtkhdf.hpp) or as LAMMPS input (libdem/io/export_lammps.hpp).
 #include <cstdio>
 #include <memory>
 
 #include "apps/commands.hpp"
 #include "libdem/io/checkpoint.hpp"
+#include "libdem/io/export_lammps.hpp"
 #include "libdem/io/export_vtkhdf.hpp"
 
 namespace granstiff {
 
 void register_export(CLI::App& app) {
   auto* cmd = app.add_subcommand("export", "Write a checkpoint for other tools: vtk (VTKHDF files ParaView and VTK open: "
-                                           "the spheres, the contact network, the cell).");
+                                           "the spheres, the contact network, the cell) or lammps (a data file and an "
+                                           "input deck with the same contact law).");
   struct Args {
     std::string format, checkpoint, out;
     bool force = false;
   };
   auto a = std::make_shared<Args>();
-  cmd->add_option("format", a->format, "vtk")->required()->check(CLI::IsMember({"vtk"}));
+  cmd->add_option("format", a->format, "vtk or lammps")->required()->check(CLI::IsMember({"vtk", "lammps"}));
   cmd->add_option("checkpoint", a->checkpoint, "Checkpoint file (.h5)")->required();
-  cmd->add_option("--out", a->out, "Folder for grains.vtkhdf, contacts.vtkhdf and cell.vtkhdf")->required();
+  cmd->add_option("--out", a->out, "Folder for grains.vtkhdf, contacts.vtkhdf and cell.vtkhdf (vtk) or "
+                                   "packing.data and in.granstiff (lammps)")->required();
   cmd->add_flag("--force", a->force, "overwrite those files if they exist");
   cmd->callback([a] {
     const dem::Checkpoint c = dem::read_checkpoint(a->checkpoint);
-    for (const auto& p : dem::export_vtkhdf(c, a->out, a->force)) std::printf("%s\n", p.c_str());
+    if (a->format == "vtk") {
+      for (const auto& p : dem::export_vtkhdf(c, a->out, a->force)) std::printf("%s\n", p.c_str());
+    } else {
+      const auto [data, deck] = dem::export_lammps(c, a->checkpoint, a->out, a->force);
+      std::printf("%s\n%s\n", data.c_str(), deck.c_str());
+    }
   });
 }
 

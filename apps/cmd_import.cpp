@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -20,7 +21,7 @@ namespace granstiff {
 namespace {
 
 struct ImportArgs {
-  std::string format, input, out, material_file, label = "imported";
+  std::string format, input, out, material_file, label = "imported", contacts;
   double shear_modulus = 0, poisson = -2, density = 0, friction = 0, max_overlap = 0.05;
   bool force = false;
 };
@@ -77,6 +78,9 @@ void register_import(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-overlap", a->max_overlap, "refuse overlaps above this fraction of the smaller radius "
                                                    "(default 0.05)")->check(CLI::PositiveNumber);
+  cmd->add_option("--contacts", a->contacts, "lammps: a `dump local` of the contacts with their tangential forces "
+                                             "(the columns docs/import.md gives; its last frame, of the atoms' timestep)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--label", a->label, "the checkpoint's label (default imported)");
   cmd->add_flag("--force", a->force, "overwrite --out if it exists");
   cmd->callback([a] {
@@ -97,7 +101,17 @@ void register_import(CLI::App& app) {
     dem::ImportReport r;
     dem::Checkpoint c;
     try {
+      if (!a->contacts.empty() && a->format != "lammps")
+        throw std::invalid_argument("--contacts is for the lammps format (an arrays file holds its own /contacts)");
       packing = a->format == "arrays" ? dem::read_packing_arrays(a->input) : dem::read_lammps_packing(a->input);
+      if (!a->contacts.empty()) {
+        // A dump's contacts must be of its last frame's timestep (a data file has none to check).
+        std::ifstream first_line(a->input);
+        std::string head;
+        std::getline(first_line, head);
+        const long long step = head.rfind("ITEM:", 0) == 0 ? dem::lammps_dump_timestep(a->input) : -1;
+        dem::read_lammps_contacts(a->contacts, packing, step);
+      }
       c = dem::import_packing(packing, s, &r);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(std::string("import ") + a->format + ": " + e.what());

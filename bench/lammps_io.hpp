@@ -16,6 +16,7 @@
 #include <string>
 
 #include "libdem/core/state.hpp"
+#include "libdem/io/export_lammps.hpp"
 
 namespace bench {
 
@@ -41,32 +42,15 @@ inline std::string find_on_path(const std::string& name) {
   return "";
 }
 
-// The packing as a LAMMPS data file (atom_style sphere: id type diameter density x y z),
-// Cartesian positions x = H s wrapped into the box, the box H's diagonal (a servo-compressed
-// packing's H is diagonal; anything else is refused), velocities zero. `triclinic` adds the
-// "0 0 0 xy xz yz" line (zero tilts) so that fix deform may shear the box.
+// The packing as a LAMMPS data file (dem::write_lammps_data: atom_style sphere, positions wrapped
+// into the box), velocities zero. `triclinic` adds the "xy xz yz" line even for zero tilts, so
+// that fix deform may shear the box.
 inline void write_lammps_data(const dem::State& s, const std::string& source, const std::filesystem::path& path,
                               bool triclinic = false) {
-  const dem::Mat3& H = s.cell.H;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      if (i != j && H(i, j) != 0.0) throw std::runtime_error("write_lammps_data: the cell is not orthorhombic");
-  std::ofstream f(path);
-  f << std::setprecision(17);
-  f << "LAMMPS data file from granstiff's bench: " << source << "\n\n";
-  f << s.particles.size() << " atoms\n1 atom types\n\n";
-  f << "0 " << H(0, 0) << " xlo xhi\n0 " << H(1, 1) << " ylo yhi\n0 " << H(2, 2) << " zlo zhi\n";
-  if (triclinic) f << "0 0 0 xy xz yz\n";
-  f << "\nAtoms # sphere\n\n";
-  for (std::size_t a = 0; a < s.particles.size(); ++a) {
-    dem::Vec3 u = s.particles.position[a];
-    for (int c = 0; c < 3; ++c) u[c] -= std::floor(u[c]);
-    const dem::Vec3 x = H * u;
-    const double r = s.particles.radius[a];
-    const double density = s.particles.mass[a] / (4.0 / 3.0 * std::numbers::pi * r * r * r);
-    f << a + 1 << " 1 " << 2.0 * r << ' ' << density << ' ' << x[0] << ' ' << x[1] << ' ' << x[2] << '\n';
-  }
-  if (!f) throw std::runtime_error("cannot write " + path.string());
+  dem::LammpsDataOptions options;
+  options.tilt_line = triclinic;
+  options.velocities = false;
+  dem::write_lammps_data(s, "LAMMPS data file from granstiff's bench: " + source, path.string(), options);
 }
 
 }  // namespace bench

@@ -1,6 +1,7 @@
 #include "libdem/io/packing_lammps.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -192,6 +193,7 @@ ForeignPacking read_lammps_dump(const std::string& path) {
       const long cr = col({"radius"}), cd = col({"diameter"}), cid = col({"id"});
       const long ix = col({"ix"}), iy = col({"iy"}), iz = col({"iz"});
       const long cvx = col({"vx"}), cvy = col({"vy"}), cvz = col({"vz"});
+      const long cwx = col({"omegax"}), cwy = col({"omegay"}), cwz = col({"omegaz"});
       const bool scaled = cx < 0 && sx >= 0;
       if ((cx < 0 || cy < 0 || cz < 0) && (sx < 0 || sy < 0 || sz < 0))
         l.fail("the ATOMS columns hold no positions (x y z, xu yu zu or xs ys zs): " + line);
@@ -201,6 +203,8 @@ ForeignPacking read_lammps_dump(const std::string& path) {
       p.id.assign(n, 0);
       const bool velocities = cvx >= 0 && cvy >= 0 && cvz >= 0;
       p.velocity.assign(velocities ? n : 0, Vec3::Zero());
+      const bool spins = cwx >= 0 && cwy >= 0 && cwz >= 0;
+      p.angular_velocity.assign(spins ? n : 0, Vec3::Zero());
       for (std::size_t a = 0; a < n; ++a) {
         if (!l.next(line)) l.fail("the frame ends after " + std::to_string(a) + " of " + std::to_string(n) + " atoms");
         const auto w = words(line);
@@ -214,12 +218,88 @@ ForeignPacking read_lammps_dump(const std::string& path) {
         p.radius[a] = cr >= 0 ? v(cr, "radius") : 0.5 * v(cd, "diameter");
         p.id[a] = cid >= 0 ? static_cast<std::int64_t>(v(cid, "id")) : static_cast<std::int64_t>(a + 1);
         if (velocities) p.velocity[a] = Vec3(v(cvx, "vx"), v(cvy, "vy"), v(cvz, "vz"));
+        if (spins) p.angular_velocity[a] = Vec3(v(cwx, "omegax"), v(cwy, "omegay"), v(cwz, "omegaz"));
       }
       frame = true;  // and go on: the last frame in the file is the one read
     }
   }
   if (!frame) l.fail("no ITEM: NUMBER OF ATOMS: not a LAMMPS dump");
   return p;
+}
+
+long long lammps_dump_timestep(const std::string& path) {
+  Lines l(path);
+  std::string line;
+  long long step = -1;
+  while (l.next(line))
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
+      if (!l.next(line)) l.fail("the file ends after ITEM: TIMESTEP");
+      step = static_cast<long long>(number(l, words(line).empty() ? "" : words(line)[0], "the timestep"));
+    }
+  if (step < 0) l.fail("no ITEM: TIMESTEP: not a LAMMPS dump");
+  return step;
+}
+
+void read_lammps_contacts(const std::string& path, ForeignPacking& p, long long atoms_timestep) {
+  Lines l(path);
+  std::string line;
+  long long step = -1;
+  std::vector<ForeignContact> contacts;
+  std::map<long long, std::size_t> row;
+  for (std::size_t a = 0; a < p.id.size(); ++a) row[p.id[a]] = a;
+  const Mat3 H_inv = p.H.inverse();
+  bool frame = false;
+  while (l.next(line)) {
+    if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
+      if (!l.next(line)) l.fail("the file ends after ITEM: TIMESTEP");
+      const auto w = words(line);
+      step = static_cast<long long>(number(l, w.empty() ? "" : w[0], "the timestep"));
+      continue;
+    }
+    if (line.rfind("ITEM: NUMBER OF ENTRIES", 0) != 0) continue;
+    if (!l.next(line)) l.fail("the file ends after ITEM: NUMBER OF ENTRIES");
+    const auto nw = words(line);
+    const double n = number(l, nw.empty() ? "" : nw[0], "the entry count");
+    if (!(n >= 0 && n <= double(1 << 30))) l.fail("the entry count is not in 0 .. 2^30");
+    while (l.next(line) && line.rfind("ITEM: ENTRIES", 0) != 0) {}  // BOX BOUNDS lines, if any
+    if (line.rfind("ITEM: ENTRIES", 0) != 0) l.fail("expected ITEM: ENTRIES");
+    const auto cols = words(line.substr(13));
+    if (cols.size() != 8)
+      l.fail("ITEM: ENTRIES names " + std::to_string(cols.size()) + " columns; granstiff reads 8: patom1 patom2, "
+             "pair/local p1 p2 p3 (the tangential force on patom1) and p10 p11 p12 (x_1 - x_2), docs/import.md");
+    contacts.clear();
+    for (long k = 0; k < static_cast<long>(n); ++k) {
+      if (!l.next(line)) l.fail("the frame ends after " + std::to_string(k) + " entries");
+      const auto w = words(line);
+      if (w.size() != 8) l.fail("an entry has " + std::to_string(w.size()) + " values, expected 8");
+      double v[8];
+      for (int c = 0; c < 8; ++c) v[c] = number(l, w[static_cast<std::size_t>(c)], "entry value " + std::to_string(c + 1));
+      const auto i = row.find(static_cast<long long>(v[0])), j = row.find(static_cast<long long>(v[1]));
+      if (i == row.end() || j == row.end())
+        l.fail("atom id " + (i == row.end() ? w[0] : w[1]) + " is not in the packing " + p.source);
+      ForeignContact c;
+      c.first = static_cast<std::int64_t>(i->second);
+      c.second = static_cast<std::int64_t>(j->second);
+      c.tangential_force = -Vec3(v[2], v[3], v[4]);  // LAMMPS gives the force on patom1: ours is on `second`
+      // x_1 - x_2 is dumped with the image of atom 2 that touches: its shift in cells.
+      const Vec3 image_of_second = p.position[c.first] - Vec3(v[5], v[6], v[7]);
+      const Vec3 cells = H_inv * (image_of_second - p.position[c.second]);
+      for (int d = 0; d < 3; ++d) {
+        if (!(std::abs(cells[d] - std::round(cells[d])) < 1e-3))
+          l.fail("atoms " + w[0] + " and " + w[1] + ": the separation (" + w[5] + ", " + w[6] + ", " + w[7] +
+                 ") is not theirs in the atoms file (a frame of another timestep?)");
+        c.shift[d] = static_cast<int>(std::round(cells[d]));
+      }
+      contacts.push_back(c);
+    }
+    frame = true;
+  }
+  if (!frame) l.fail("no ITEM: NUMBER OF ENTRIES: not a LAMMPS local dump");
+  if (atoms_timestep >= 0 && step != atoms_timestep)
+    throw std::invalid_argument(path + ": the last frame is of timestep " + std::to_string(step) +
+                                ", the atoms' of timestep " + std::to_string(atoms_timestep));
+  p.has_contacts = true;
+  p.contacts = std::move(contacts);
 }
 
 ForeignPacking read_lammps_packing(const std::string& path) {

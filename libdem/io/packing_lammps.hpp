@@ -14,4 +14,11 @@ ForeignPacking read_lammps_dump(const std::string& path);
 // A data file (a line "N atoms" near the top) or a dump ("ITEM: TIMESTEP" first): read either.
 ForeignPacking read_lammps_packing(const std::string& path);
 
+// The contacts of a `dump local` written with the commands docs/import.md gives (columns patom1
+// patom2, pair granular's tangential force on patom1 (pair/local p1 p2 p3) and x_1 - x_2 (p10 p11
+// p12)), last frame, attached to `packing` (atom ids mapped to rows; the periodic shift taken from
+// the dumped separation). The frame's timestep must be the atoms' (`atoms_timestep`, -1: unchecked).
+void read_lammps_contacts(const std::string& path, ForeignPacking& packing, long long atoms_timestep = -1);
+long long lammps_dump_timestep(const std::string& path);  // of the last frame
+
 }  // namespace dem

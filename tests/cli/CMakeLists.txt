@@ -89,6 +89,12 @@ add_test(NAME cli_export_vtk_read_by_vtk
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_export_vtk.py $<TARGET_FILE:granstiff>
                  ${tiny_out}/isotropic.h5 ${PROJECT_BINARY_DIR}/test-scratch/cli-export-vtk)
 set_tests_properties(cli_export_vtk_read_by_vtk PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77)
+# LAMMPS as the distributed DEM (label peers; skipped without lmp and mpirun): export, 300 steps on
+# 2 ranks, import: the checkpoint's A and LAMMPS's torques come back.
+add_test(NAME peers_lammps_round_trip
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_lammps_peer.py $<TARGET_FILE:granstiff>
+                 ${tiny_out}/isotropic.h5 ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml ${PROJECT_BINARY_DIR}/test-scratch/peers-lammps)
+set_tests_properties(peers_lammps_round_trip PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77 LABELS peers TIMEOUT 300)
 add_test(NAME cli_solve_progress_on_a_terminal
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_progress.py $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
 set_tests_properties(cli_solve_progress_on_a_terminal PROPERTIES FIXTURES_REQUIRED cli_tiny)
