@@ -29,6 +29,7 @@ add_dependencies(granstiff git_hash)
 configure_file(python/plot_run.py ${CMAKE_BINARY_DIR}/bin/granstiff_plot_run.py COPYONLY)
 configure_file(python/pipeline_report.py ${CMAKE_BINARY_DIR}/bin/granstiff_pipeline_report.py COPYONLY)
 configure_file(python/figure_style.py ${CMAKE_BINARY_DIR}/bin/granstiff_figure_style.py COPYONLY)
+configure_file(python/yade_export.py ${CMAKE_BINARY_DIR}/bin/granstiff_yade_export.py COPYONLY)
 
 # The scenes `granstiff pipeline` runs without a SCENE argument, embedded in the binary (re-read
 # whenever a scene file changes: CMAKE_CONFIGURE_DEPENDS).

@@ -64,9 +64,10 @@ void check_material(const dem::Material& m, const std::string& where) {
 void register_import(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "import", "Make a checkpoint of another program's packing: arrays (an HDF5 file of positions, radii, cell "
-                "and optionally contacts with their tangential forces) or lammps (a data file or a dump's last frame).");
+                "and optionally contacts with their tangential forces), lammps or liggghts (a data file or a dump's last frame, "
+                "with --contacts a local dump of the contacts).");
   auto a = std::make_shared<ImportArgs>();
-  cmd->add_option("format", a->format, "arrays or lammps")->required()->check(CLI::IsMember({"arrays", "lammps"}));
+  cmd->add_option("format", a->format, "arrays, lammps or liggghts")->required()->check(CLI::IsMember({"arrays", "lammps", "liggghts"}));
   cmd->add_option("input", a->input, "The file to read")->required()->check(CLI::ExistingFile);
   cmd->add_option("--out", a->out, "The checkpoint to write (.h5); an existing file is kept unless --force")->required();
   cmd->add_option("--material", a->material_file, "A TOML file with a [material] table (shear_modulus, poisson, "
@@ -78,8 +79,9 @@ void register_import(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-overlap", a->max_overlap, "refuse overlaps above this fraction of the smaller radius "
                                                    "(default 0.05)")->check(CLI::PositiveNumber);
-  cmd->add_option("--contacts", a->contacts, "lammps: a `dump local` of the contacts with their tangential forces "
-                                             "(the columns docs/import.md gives; its last frame, of the atoms' timestep)")
+  cmd->add_option("--contacts", a->contacts, "lammps, liggghts: a `dump local` of the contacts with their tangential "
+                                             "forces (the columns docs/import.md gives; its last frame, of the atoms' "
+                                             "timestep)")
       ->check(CLI::ExistingFile);
   cmd->add_option("--label", a->label, "the checkpoint's label (default imported)");
   cmd->add_flag("--force", a->force, "overwrite --out if it exists");
@@ -101,8 +103,8 @@ void register_import(CLI::App& app) {
     dem::ImportReport r;
     dem::Checkpoint c;
     try {
-      if (!a->contacts.empty() && a->format != "lammps")
-        throw std::invalid_argument("--contacts is for the lammps format (an arrays file holds its own /contacts)");
+      if (!a->contacts.empty() && a->format == "arrays")
+        throw std::invalid_argument("--contacts is for the lammps and liggghts formats (an arrays file holds its own /contacts)");
       packing = a->format == "arrays" ? dem::read_packing_arrays(a->input) : dem::read_lammps_packing(a->input);
       if (!a->contacts.empty()) {
         // A dump's contacts must be of its last frame's timestep (a data file has none to check).
@@ -110,7 +112,8 @@ void register_import(CLI::App& app) {
         std::string head;
         std::getline(first_line, head);
         const long long step = head.rfind("ITEM:", 0) == 0 ? dem::lammps_dump_timestep(a->input) : -1;
-        dem::read_lammps_contacts(a->contacts, packing, step);
+        if (a->format == "lammps") dem::read_lammps_contacts(a->contacts, packing, step);
+        else dem::read_liggghts_contacts(a->contacts, packing, step);
       }
       c = dem::import_packing(packing, s, &r);
     } catch (const std::invalid_argument& e) {

@@ -240,15 +240,22 @@ long long lammps_dump_timestep(const std::string& path) {
   return step;
 }
 
-void read_lammps_contacts(const std::string& path, ForeignPacking& p, long long atoms_timestep) {
+namespace {
+
+// The last frame of a `dump local` whose entries have `columns` values each: the rows, and the line
+// numbers they came from (for messages). Checks the frame's timestep against the atoms' (-1: none).
+struct LocalFrame {
+  std::vector<std::vector<double>> rows;
+  std::vector<std::vector<std::string>> words;
+};
+
+LocalFrame read_local_dump(const std::string& path, std::size_t columns, const std::string& which_columns,
+                           long long atoms_timestep) {
   Lines l(path);
   std::string line;
   long long step = -1;
-  std::vector<ForeignContact> contacts;
-  std::map<long long, std::size_t> row;
-  for (std::size_t a = 0; a < p.id.size(); ++a) row[p.id[a]] = a;
-  const Mat3 H_inv = p.H.inverse();
-  bool frame = false;
+  LocalFrame frame;
+  bool found = false;
   while (l.next(line)) {
     if (line.rfind("ITEM: TIMESTEP", 0) == 0) {
       if (!l.next(line)) l.fail("the file ends after ITEM: TIMESTEP");
@@ -263,43 +270,91 @@ void read_lammps_contacts(const std::string& path, ForeignPacking& p, long long 
     if (!(n >= 0 && n <= double(1 << 30))) l.fail("the entry count is not in 0 .. 2^30");
     while (l.next(line) && line.rfind("ITEM: ENTRIES", 0) != 0) {}  // BOX BOUNDS lines, if any
     if (line.rfind("ITEM: ENTRIES", 0) != 0) l.fail("expected ITEM: ENTRIES");
-    const auto cols = words(line.substr(13));
-    if (cols.size() != 8)
-      l.fail("ITEM: ENTRIES names " + std::to_string(cols.size()) + " columns; granstiff reads 8: patom1 patom2, "
-             "pair/local p1 p2 p3 (the tangential force on patom1) and p10 p11 p12 (x_1 - x_2), docs/import.md");
-    contacts.clear();
+    if (words(line.substr(13)).size() != columns)
+      l.fail("ITEM: ENTRIES names " + std::to_string(words(line.substr(13)).size()) + " columns; granstiff reads " +
+             std::to_string(columns) + ": " + which_columns + " (docs/import.md)");
+    frame = LocalFrame{};
     for (long k = 0; k < static_cast<long>(n); ++k) {
       if (!l.next(line)) l.fail("the frame ends after " + std::to_string(k) + " entries");
-      const auto w = words(line);
-      if (w.size() != 8) l.fail("an entry has " + std::to_string(w.size()) + " values, expected 8");
-      double v[8];
-      for (int c = 0; c < 8; ++c) v[c] = number(l, w[static_cast<std::size_t>(c)], "entry value " + std::to_string(c + 1));
-      const auto i = row.find(static_cast<long long>(v[0])), j = row.find(static_cast<long long>(v[1]));
-      if (i == row.end() || j == row.end())
-        l.fail("atom id " + (i == row.end() ? w[0] : w[1]) + " is not in the packing " + p.source);
-      ForeignContact c;
-      c.first = static_cast<std::int64_t>(i->second);
-      c.second = static_cast<std::int64_t>(j->second);
-      c.tangential_force = -Vec3(v[2], v[3], v[4]);  // LAMMPS gives the force on patom1: ours is on `second`
-      // x_1 - x_2 is dumped with the image of atom 2 that touches: its shift in cells.
-      const Vec3 image_of_second = p.position[c.first] - Vec3(v[5], v[6], v[7]);
-      const Vec3 cells = H_inv * (image_of_second - p.position[c.second]);
-      for (int d = 0; d < 3; ++d) {
-        if (!(std::abs(cells[d] - std::round(cells[d])) < 1e-3))
-          l.fail("atoms " + w[0] + " and " + w[1] + ": the separation (" + w[5] + ", " + w[6] + ", " + w[7] +
-                 ") is not theirs in the atoms file (a frame of another timestep?)");
-        c.shift[d] = static_cast<int>(std::round(cells[d]));
-      }
-      contacts.push_back(c);
+      auto w = words(line);
+      if (w.size() != columns) l.fail("an entry has " + std::to_string(w.size()) + " values, expected " + std::to_string(columns));
+      std::vector<double> v(columns);
+      for (std::size_t c = 0; c < columns; ++c) v[c] = number(l, w[c], "entry value " + std::to_string(c + 1));
+      frame.rows.push_back(std::move(v));
+      frame.words.push_back(std::move(w));
     }
-    frame = true;
+    found = true;
   }
-  if (!frame) l.fail("no ITEM: NUMBER OF ENTRIES: not a LAMMPS local dump");
+  if (!found) l.fail("no ITEM: NUMBER OF ENTRIES: not a LAMMPS/LIGGGHTS local dump");
   if (atoms_timestep >= 0 && step != atoms_timestep)
     throw std::invalid_argument(path + ": the last frame is of timestep " + std::to_string(step) +
                                 ", the atoms' of timestep " + std::to_string(atoms_timestep));
+  return frame;
+}
+
+// The packing's rows of two atom ids.
+std::pair<std::size_t, std::size_t> rows_of(const ForeignPacking& p, const std::map<long long, std::size_t>& row,
+                                            const std::string& path, const std::vector<std::string>& w) {
+  const auto i = row.find(std::stoll(w[0])), j = row.find(std::stoll(w[1]));
+  if (i == row.end() || j == row.end())
+    throw std::invalid_argument(path + ": atom id " + (i == row.end() ? w[0] : w[1]) + " is not in the packing " + p.source);
+  return {i->second, j->second};
+}
+
+std::map<long long, std::size_t> rows_by_id(const ForeignPacking& p) {
+  std::map<long long, std::size_t> row;
+  for (std::size_t a = 0; a < p.id.size(); ++a) row[p.id[a]] = a;
+  return row;
+}
+
+}  // namespace
+
+void read_lammps_contacts(const std::string& path, ForeignPacking& p, long long atoms_timestep) {
+  const LocalFrame frame = read_local_dump(path, 8, "patom1 patom2, pair/local p1 p2 p3 (the tangential force on "
+                                                    "patom1) and p10 p11 p12 (x_1 - x_2)", atoms_timestep);
+  const auto row = rows_by_id(p);
+  const Mat3 H_inv = p.H.inverse();
+  p.contacts.clear();
+  for (std::size_t k = 0; k < frame.rows.size(); ++k) {
+    const auto& v = frame.rows[k];
+    const auto& w = frame.words[k];
+    const auto [i, j] = rows_of(p, row, path, w);
+    ForeignContact c;
+    c.first = static_cast<std::int64_t>(i);
+    c.second = static_cast<std::int64_t>(j);
+    c.tangential_force = -Vec3(v[2], v[3], v[4]);  // LAMMPS gives the force on patom1: ours is on `second`
+    // x_1 - x_2 is dumped with the image of atom 2 that touches: its shift in cells.
+    const Vec3 cells = H_inv * (p.position[i] - Vec3(v[5], v[6], v[7]) - p.position[j]);
+    for (int d = 0; d < 3; ++d) {
+      if (!(std::abs(cells[d] - std::round(cells[d])) < 1e-3))
+        throw std::invalid_argument(path + ": atoms " + w[0] + " and " + w[1] + ": the separation (" + w[5] + ", " +
+                                    w[6] + ", " + w[7] + ") is not theirs in the atoms file (a frame of another timestep?)");
+      c.shift[d] = static_cast<int>(std::round(cells[d]));
+    }
+    p.contacts.push_back(c);
+  }
   p.has_contacts = true;
-  p.contacts = std::move(contacts);
+}
+
+void read_liggghts_contacts(const std::string& path, ForeignPacking& p, long long atoms_timestep) {
+  const LocalFrame frame = read_local_dump(path, 6, "compute pair/gran/local id force_tangential: id1 id2 "
+                                                    "periodic-flag and the tangential force on id1", atoms_timestep);
+  const auto row = rows_by_id(p);
+  const Mat3 H_inv = p.H.inverse();
+  p.contacts.clear();
+  for (std::size_t k = 0; k < frame.rows.size(); ++k) {
+    const auto& v = frame.rows[k];
+    const auto [i, j] = rows_of(p, row, path, frame.words[k]);
+    ForeignContact c;
+    c.first = static_cast<std::int64_t>(i);
+    c.second = static_cast<std::int64_t>(j);
+    c.tangential_force = -Vec3(v[3], v[4], v[5]);  // on id1 (measured against LIGGGHTS's torques): ours on `second`
+    // LIGGGHTS gives only a periodic flag: the nearest image (the cell holds 3 cut-offs, so it is the one).
+    const Vec3 cells = H_inv * (p.position[j] - p.position[i]);
+    for (int d = 0; d < 3; ++d) c.shift[d] = -static_cast<int>(std::round(cells[d]));
+    p.contacts.push_back(c);
+  }
+  p.has_contacts = true;
 }
 
 ForeignPacking read_lammps_packing(const std::string& path) {

@@ -1,5 +1,5 @@
 #pragma once
-// LAMMPS packings: a data file (atom_style sphere) or the last frame of a text dump with
+// LAMMPS (and LIGGGHTS) packings: a data file (atom_style sphere) or the last frame of a text dump with
 // positions and radii or diameters, orthogonal or triclinic, periodic in x, y and z
 // (docs/import.md gives the columns and the box conventions).
 #include <string>
@@ -19,6 +19,9 @@ ForeignPacking read_lammps_packing(const std::string& path);
 // p12)), last frame, attached to `packing` (atom ids mapped to rows; the periodic shift taken from
 // the dumped separation). The frame's timestep must be the atoms' (`atoms_timestep`, -1: unchecked).
 void read_lammps_contacts(const std::string& path, ForeignPacking& packing, long long atoms_timestep = -1);
+// LIGGGHTS: a `dump local` of `compute pair/gran/local id force_tangential` (id1 id2 periodic-flag,
+// the tangential force on id1), last frame; the shift of each pair is its nearest image.
+void read_liggghts_contacts(const std::string& path, ForeignPacking& packing, long long atoms_timestep = -1);
 long long lammps_dump_timestep(const std::string& path);  // of the last frame
 
 }  // namespace dem

@@ -95,6 +95,17 @@ add_test(NAME peers_lammps_round_trip
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_lammps_peer.py $<TARGET_FILE:granstiff>
                  ${tiny_out}/isotropic.h5 ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml ${PROJECT_BINARY_DIR}/test-scratch/peers-lammps)
 set_tests_properties(peers_lammps_round_trip PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77 LABELS peers TIMEOUT 300)
+# LIGGGHTS's dumps come in (label peers; skipped without liggghts): tangential forces and torques.
+add_test(NAME peers_liggghts_import
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_liggghts_peer.py $<TARGET_FILE:granstiff>
+                 ${tiny_out}/isotropic.h5 ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml ${PROJECT_BINARY_DIR}/test-scratch/peers-liggghts)
+set_tests_properties(peers_liggghts_import PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77 LABELS peers TIMEOUT 300)
+# YADE's packings come in (label peers; skipped without yade): contacts, stress, torques as YADE's.
+add_test(NAME peers_yade_import
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_yade_peer.py $<TARGET_FILE:granstiff>
+                 ${PROJECT_SOURCE_DIR}/apps/python/yade_export.py ${CMAKE_CURRENT_SOURCE_DIR}/yade_packing.py
+                 ${PROJECT_BINARY_DIR}/test-scratch/peers-yade)
+set_tests_properties(peers_yade_import PROPERTIES SKIP_RETURN_CODE 77 LABELS peers TIMEOUT 300)
 add_test(NAME cli_solve_progress_on_a_terminal
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_progress.py $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
 set_tests_properties(cli_solve_progress_on_a_terminal PROPERTIES FIXTURES_REQUIRED cli_tiny)
