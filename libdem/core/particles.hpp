@@ -1,6 +1,8 @@
 #pragma once
 // Particles as a struct of arrays.
+#include <cmath>
 #include <cstdint>
+#include <numbers>
 #include <vector>
 
 #include "libdem/core/vec.hpp"
@@ -23,5 +25,15 @@ struct Particles {
   std::size_t size() const { return radius.size(); }
   bool rotates() const { return !angular_velocity.empty(); }
 };
+
+// Solid spheres of one density: m = rho 4/3 pi R^3, I = 2/5 m R^2 (the radii must be set).
+inline void set_solid_sphere_masses(Particles& p, double density) {
+  p.mass.resize(p.size());
+  p.inertia.resize(p.size());
+  for (std::size_t a = 0; a < p.size(); ++a) {
+    p.mass[a] = density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[a], 3);
+    p.inertia[a] = 0.4 * p.mass[a] * p.radius[a] * p.radius[a];
+  }
+}
 
 }  // namespace dem

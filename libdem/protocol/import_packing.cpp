@@ -98,14 +98,9 @@ Checkpoint import_packing(const ForeignPacking& p, const ImportSettings& s, Impo
   q.radius = p.radius;
   q.velocity = p.velocity.empty() ? std::vector<Vec3>(n, Vec3::Zero()) : p.velocity;
   q.force.assign(n, Vec3::Zero());
-  q.mass.resize(n);
-  q.inertia.resize(n);
+  set_solid_sphere_masses(q, s.material.density);
   q.id.resize(n);
-  for (std::size_t a = 0; a < n; ++a) {
-    q.mass[a] = s.material.density * 4.0 / 3.0 * std::numbers::pi * std::pow(q.radius[a], 3);
-    q.inertia[a] = 0.4 * q.mass[a] * q.radius[a] * q.radius[a];
-    q.id[a] = p.id.empty() ? static_cast<std::int64_t>(a) : p.id[a];
-  }
+  for (std::size_t a = 0; a < n; ++a) q.id[a] = p.id.empty() ? static_cast<std::int64_t>(a) : p.id[a];
   if (s.friction > 0) {
     q.angular_velocity = p.angular_velocity.empty() ? std::vector<Vec3>(n, Vec3::Zero()) : p.angular_velocity;
     q.torque.assign(n, Vec3::Zero());

@@ -104,14 +104,9 @@ void place_gas(const Scene& scene, State& state, std::mt19937_64& rng, double so
   p.image.assign(n, Int3::Zero());
   p.velocity.assign(n, Vec3::Zero());
   p.force.assign(n, Vec3::Zero());
-  p.mass.resize(n);
-  p.inertia.resize(n);
+  set_solid_sphere_masses(p, scene.material.density);
   p.id.resize(n);
-  for (std::size_t a = 0; a < n; ++a) {
-    p.mass[a] = scene.material.density * 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[a], 3);
-    p.inertia[a] = 0.4 * p.mass[a] * p.radius[a] * p.radius[a];
-    p.id[a] = static_cast<std::int64_t>(a);
-  }
+  for (std::size_t a = 0; a < n; ++a) p.id[a] = static_cast<std::int64_t>(a);
 }
 
 double stage_progress(const CompressStage& stage, const Observables& o) {
