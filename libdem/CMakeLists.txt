@@ -24,6 +24,7 @@ add_library(dem
   io/packing_lammps.cpp
   io/export_vtkhdf.cpp
   io/export_lammps.cpp
+  io/export_h5md.cpp
   io/checkpoint.cpp
   io/history.cpp
   io/h5_util.cpp
@@ -66,7 +67,7 @@ set(dem_public_headers
   force/neighbours.hpp force/forces.hpp
   engine/engine.hpp engine/observables.hpp
   protocol/scene.hpp protocol/servo.hpp protocol/stages.hpp protocol/simulation.hpp protocol/probe.hpp protocol/import_packing.hpp
-  io/packing_arrays.hpp io/packing_lammps.hpp io/export_vtkhdf.hpp io/export_lammps.hpp
+  io/packing_arrays.hpp io/packing_lammps.hpp io/export_vtkhdf.hpp io/export_lammps.hpp io/export_h5md.hpp
   io/checkpoint.hpp io/history.hpp io/atomic_file.hpp io/text_file.hpp)
 set(dem_internal_headers
   force/pair_sweep.hpp force/workspace.hpp force/simd/pair_kernel.hpp force/simd/pack_scalar.hpp force/simd/pack_avx2.hpp

@@ -106,6 +106,11 @@ add_test(NAME peers_yade_import
                  ${PROJECT_SOURCE_DIR}/apps/python/yade_export.py ${CMAKE_CURRENT_SOURCE_DIR}/yade_packing.py
                  ${PROJECT_BINARY_DIR}/test-scratch/peers-yade)
 set_tests_properties(peers_yade_import PROPERTIES SKIP_RETURN_CODE 77 LABELS peers TIMEOUT 300)
+# granstiff export h5md: MDAnalysis (a second H5MD reader) reads positions, box and time.
+add_test(NAME cli_export_h5md_read_by_mdanalysis
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_export_h5md.py $<TARGET_FILE:granstiff>
+                 ${tiny_out}/isotropic.h5 ${PROJECT_BINARY_DIR}/test-scratch/cli-export.h5md)
+set_tests_properties(cli_export_h5md_read_by_mdanalysis PROPERTIES FIXTURES_REQUIRED cli_tiny SKIP_RETURN_CODE 77)
 add_test(NAME cli_solve_progress_on_a_terminal
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_progress.py $<TARGET_FILE:granstiff> ${tiny_out}/isotropic.h5)
 set_tests_properties(cli_solve_progress_on_a_terminal PROPERTIES FIXTURES_REQUIRED cli_tiny)
