@@ -69,6 +69,70 @@ std::string scene_text(const ForeignPacking& p, const ImportSettings& s, double 
   return t.str();
 }
 
+// Checks each listed contact against the pairs the neighbour search found (whatever the friction:
+// a wrong shift is wrong input) and, with friction, stores its tangential force as the history.
+template <class Branch>
+void attach_contacts(const ForeignPacking& p, const ImportSettings& s, State& state,
+                     const std::vector<std::int64_t>& touching_index, const Branch& branch, double r_min,
+                     ImportReport& r) {
+  const PairList& pairs = state.pairs;
+  const std::size_t n = p.radius.size();
+  // Pairs by particles (the cell is wider than twice the cut-off: one image each), checked by branch.
+  std::vector<std::pair<std::uint64_t, std::size_t>> keys;
+  const auto key = [](std::int64_t i, std::int64_t j) {
+    return (static_cast<std::uint64_t>(std::min(i, j)) << 32) | static_cast<std::uint64_t>(std::max(i, j));
+  };
+  for (std::size_t k = 0; k < pairs.size(); ++k) keys.emplace_back(key(pairs.first[k], pairs.second[k]), k);
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::int64_t> listed_as(pairs.size(), -1);
+  const double position_precision = 1e-6 * r_min;
+  for (std::size_t m = 0; m < p.contacts.size(); ++m) {
+    const ForeignContact& fc = p.contacts[m];
+    const std::string which = "contact " + std::to_string(m) + " (particles " + std::to_string(fc.first) + ", " +
+                              std::to_string(fc.second) + ")";
+    if (fc.first < 0 || fc.second < 0 || fc.first >= static_cast<std::int64_t>(n) || fc.second >= static_cast<std::int64_t>(n))
+      refuse(p, which + ": a particle index outside 0 .. " + std::to_string(n - 1));
+    if (fc.first == fc.second)
+      refuse(p, which + ": a particle touching its own periodic image (the cell is narrower than one particle)");
+    if (!fc.tangential_force.allFinite()) refuse(p, which + ": tangential force " + vec_text(fc.tangential_force) + " is not finite");
+    const Vec3 l_theirs = p.position[fc.second] + p.H * fc.shift.cast<double>() - p.position[fc.first];
+    const double reach = p.radius[fc.first] + p.radius[fc.second];
+    const auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair(key(fc.first, fc.second), std::size_t{0}));
+    const bool neighbours = it != keys.end() && it->first == key(fc.first, fc.second);
+    const std::size_t k = neighbours ? it->second : 0;
+    if (!neighbours || touching_index[k] < 0) {
+      if (l_theirs.norm() - reach > position_precision) {
+        std::ostringstream msg;
+        msg << which << ": the particles do not touch (gap " << l_theirs.norm() - reach << " m with the given shift "
+            << int_text(fc.shift) << ")";
+        refuse(p, msg.str());
+      }
+      if (!neighbours)
+        refuse(p, which + ": its periodic shift gives a branch of " + std::to_string(l_theirs.norm()) +
+                      " m but the particles are not neighbours in the cell (a wrong shift?)");
+      ++r.n_dropped_gaps;  // touching within the precision of the positions: no contact here
+      continue;
+    }
+    if (listed_as[k] >= 0) refuse(p, which + ": listed before, as contact " + std::to_string(listed_as[k]));
+    listed_as[k] = static_cast<std::int64_t>(m);
+    const bool same_sense = pairs.first[k] == fc.first;
+    const Vec3 l_ours = same_sense ? branch(k) : Vec3(-branch(k));
+    if ((l_ours - l_theirs).norm() > 1e-6 * reach) {
+      std::ostringstream msg;
+      msg << which << ": the periodic shift " << int_text(fc.shift) << " gives the branch " << vec_text(l_theirs)
+          << " m, but the touching image is at " << vec_text(l_ours) << " m (a wrong or missing shift?)";
+      refuse(p, msg.str());
+    }
+    if (s.friction == 0) continue;
+    // Stored as the force on our `second`, in the tangent plane of the contact as it is now.
+    const Vec3 nrm = state.history.normal[k];
+    Vec3 f = same_sense ? fc.tangential_force : Vec3(-fc.tangential_force);
+    f -= f.dot(nrm) * nrm;
+    state.history.tangential_force[k] = f;
+    ++r.n_history;
+  }
+}
+
 }  // namespace
 
 Checkpoint import_packing(const ForeignPacking& p, const ImportSettings& s, ImportReport* report) {
@@ -148,74 +212,15 @@ Checkpoint import_packing(const ForeignPacking& p, const ImportSettings& s, Impo
     }
   }
 
-  // The listed contacts are checked whatever the friction (a wrong shift is wrong input); their
-  // tangential forces are kept only with friction.
-  ContactHistory& h = state.history;
   if (s.friction > 0) {
+    ContactHistory& h = state.history;
     h.tangential_force.assign(pairs.size(), Vec3::Zero());
     h.normal.assign(pairs.size(), Vec3::Zero());
     h.sliding.assign(pairs.size(), 0);
     for (std::size_t k = 0; k < pairs.size(); ++k)
       if (touching_index[k] >= 0) h.normal[k] = branch(k).normalized();  // no carry: the history is of now
   }
-  {
-    if (p.has_contacts) {
-      // Pairs by particles (the cell is wider than twice the cut-off: one image each), checked by branch.
-      std::vector<std::pair<std::uint64_t, std::size_t>> keys;
-      for (std::size_t k = 0; k < pairs.size(); ++k) {
-        const auto a = static_cast<std::uint64_t>(std::min(pairs.first[k], pairs.second[k]));
-        const auto b = static_cast<std::uint64_t>(std::max(pairs.first[k], pairs.second[k]));
-        keys.emplace_back((a << 32) | b, k);
-      }
-      std::sort(keys.begin(), keys.end());
-      const double position_precision = 1e-6 * r_min;
-      for (std::size_t m = 0; m < p.contacts.size(); ++m) {
-        const ForeignContact& fc = p.contacts[m];
-        const std::string which = "contact " + std::to_string(m) + " (particles " + std::to_string(fc.first) + ", " +
-                                  std::to_string(fc.second) + ")";
-        if (fc.first < 0 || fc.second < 0 || fc.first >= static_cast<std::int64_t>(n) || fc.second >= static_cast<std::int64_t>(n))
-          refuse(p, which + ": a particle index outside 0 .. " + std::to_string(n - 1));
-        if (fc.first == fc.second)
-          refuse(p, which + ": a particle touching its own periodic image (the cell is narrower than one particle)");
-        if (!fc.tangential_force.allFinite()) refuse(p, which + ": tangential force " + vec_text(fc.tangential_force) + " is not finite");
-        const Vec3 l_theirs = p.position[fc.second] + p.H * fc.shift.cast<double>() - p.position[fc.first];
-        const double reach = p.radius[fc.first] + p.radius[fc.second];
-        const auto a = static_cast<std::uint64_t>(std::min(fc.first, fc.second));
-        const auto b = static_cast<std::uint64_t>(std::max(fc.first, fc.second));
-        auto it = std::lower_bound(keys.begin(), keys.end(), std::make_pair((a << 32) | b, std::size_t{0}));
-        const bool listed = it != keys.end() && it->first == ((a << 32) | b);
-        const std::size_t k = listed ? it->second : 0;
-        const bool same_sense = listed && pairs.first[k] == fc.first;
-        if (!listed || touching_index[k] < 0) {
-          if (l_theirs.norm() - reach <= position_precision) {
-            if (!listed)
-              refuse(p, which + ": its periodic shift gives a branch of " + std::to_string(l_theirs.norm()) +
-                            " m but the particles are not neighbours in the cell (a wrong shift?)");
-            ++r.n_dropped_gaps;  // touching within the precision of the positions: no contact here
-            continue;
-          }
-          std::ostringstream msg;
-          msg << which << ": the particles do not touch (gap " << l_theirs.norm() - reach
-              << " m with the given shift " << int_text(fc.shift) << ")";
-          refuse(p, msg.str());
-        }
-        const Vec3 l_ours = same_sense ? branch(k) : Vec3(-branch(k));
-        if ((l_ours - l_theirs).norm() > 1e-6 * reach) {
-          std::ostringstream msg;
-          msg << which << ": the periodic shift " << int_text(fc.shift) << " gives the branch " << vec_text(l_theirs)
-              << " m, but the touching image is at " << vec_text(l_ours) << " m (a wrong or missing shift?)";
-          refuse(p, msg.str());
-        }
-        if (s.friction == 0) continue;
-        // Stored as the force on our `second`, in the tangent plane of the contact as it is now.
-        const Vec3 nrm = h.normal[k];
-        Vec3 f = same_sense ? fc.tangential_force : Vec3(-fc.tangential_force);
-        f -= f.dot(nrm) * nrm;
-        h.tangential_force[k] = f;
-        ++r.n_history;
-      }
-    }
-  }
+  if (p.has_contacts) attach_contacts(p, s, state, touching_index, branch, r_min, r);
   engine.initialise_forces();  // the pair forces by our law, |f_T| capped at mu f_N (then sliding)
   const State& done = engine.state();
   if (s.friction > 0)

@@ -149,7 +149,14 @@ def outside(f):
     del f["contacts/pairs"]
     f["contacts/pairs"] = pairs
 
+def twice(f):
+    for name in ("pairs", "shifts", "tangential_forces"):
+        a = f["contacts/" + name][()]
+        del f["contacts/" + name]
+        f["contacts/" + name] = np.concatenate([a, a[:1]])
+
 refused(variant("too_large.h5", too_large), "arrays", "of the smaller radius")
+refused(variant("twice.h5", twice), "arrays", "listed before, as contact 0")
 refused(variant("shift.h5", wrong_shift), "arrays", "contact")
 refused(variant("outside.h5", outside), "arrays", "outside 0 .. ")
 refused(variant("nocell.h5", lambda f: f.__delitem__("cell")), "arrays", "no dataset /cell")
