@@ -22,7 +22,7 @@ namespace {
 
 struct ImportArgs {
   std::string format, input, out, material_file, label = "imported", contacts;
-  double shear_modulus = 0, poisson = -2, density = 0, friction = 0, max_overlap = 0.05;
+  double shear_modulus = 0, poisson = 0, density = 0, friction = 0, max_overlap = 0.05;
   bool force = false;
 };
 
@@ -72,9 +72,10 @@ void register_import(CLI::App& app) {
   cmd->add_option("--out", a->out, "The checkpoint to write (.h5); an existing file is kept unless --force")->required();
   cmd->add_option("--material", a->material_file, "A TOML file with a [material] table (shear_modulus, poisson, "
                                                   "density; a scene file will do)");
-  cmd->add_option("--shear-modulus", a->shear_modulus, "G of the particles, Pa (instead of --material)");
-  cmd->add_option("--poisson", a->poisson, "Poisson's ratio of the particles (instead of --material)");
-  cmd->add_option("--density", a->density, "density of the particles, kg/m^3 (instead of --material)");
+  const std::vector<CLI::Option*> by_flags = {
+      cmd->add_option("--shear-modulus", a->shear_modulus, "G of the particles, Pa (instead of --material)"),
+      cmd->add_option("--poisson", a->poisson, "Poisson's ratio of the particles (instead of --material)"),
+      cmd->add_option("--density", a->density, "density of the particles, kg/m^3 (instead of --material)")};
   cmd->add_option("--friction", a->friction, "mu of the state (default 0: frictionless, tangential forces dropped)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--max-overlap", a->max_overlap, "refuse overlaps above this fraction of the smaller radius "
@@ -85,9 +86,10 @@ void register_import(CLI::App& app) {
       ->check(CLI::ExistingFile);
   cmd->add_option("--label", a->label, "the checkpoint's label (default imported)");
   cmd->add_flag("--force", a->force, "overwrite --out if it exists");
-  cmd->callback([a] {
-    const bool by_flags = a->shear_modulus != 0 || a->poisson != -2 || a->density != 0;
-    if (a->material_file.empty() == !by_flags || (by_flags && (a->shear_modulus == 0 || a->poisson == -2 || a->density == 0)))
+  cmd->callback([a, by_flags] {
+    std::size_t flags = 0;
+    for (const CLI::Option* o : by_flags) flags += o->count() > 0;
+    if (a->material_file.empty() ? flags != by_flags.size() : flags != 0)
       throw std::runtime_error("import: give the material either as --material FILE.toml or as all of --shear-modulus, "
                                "--poisson and --density");
     dem::ImportSettings s;
