@@ -95,8 +95,9 @@ void register_solve(CLI::App& app) {
                                                "with the solved increment");
   cmd->add_option("--solver", a->solver,
                   "auto (CHOLMOD if K is symmetric, else MUMPS), cholmod, mumps, umfpack, eigen; iterative (cg if K is "
-                  "symmetric, else bicgstab), cg, bicgstab, gmres")
-      ->check(CLI::IsMember({"auto", "cholmod", "mumps", "umfpack", "eigen", "iterative", "cg", "bicgstab", "gmres"}));
+                  "symmetric, else bicgstab), cg, bicgstab, gmres; gamg (CG or GMRES with PETSc's algebraic multigrid, "
+                  "the fastest to a --tolerance on large packings)")
+      ->check(CLI::IsMember({"auto", "cholmod", "mumps", "umfpack", "eigen", "iterative", "cg", "bicgstab", "gmres", "gamg"}));
   cmd->add_option("--tolerance", a->tolerance,
                   "iterative solvers: relative residual ||K x - b|| / ||b|| per strain column (default 1e-8)")
       ->check(CLI::Range(1e-16, 0.5));

@@ -39,3 +39,8 @@ target_compile_options(bench_dem_kernel_trace PRIVATE -Wall -Wextra)
 add_executable(bench_theory_estimates theory_estimates.cpp)
 target_link_libraries(bench_theory_estimates PRIVATE stiff dem)
 target_compile_options(bench_theory_estimates PRIVATE -Wall -Wextra)
+
+# The gamg backend (PETSc multigrid) against the direct solve: time and error of A per tolerance.
+add_executable(bench_stiff_gamg stiff_gamg.cpp)
+target_link_libraries(bench_stiff_gamg PRIVATE stiff dem)
+target_compile_options(bench_stiff_gamg PRIVATE -Wall -Wextra)

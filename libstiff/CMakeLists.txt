@@ -26,8 +26,10 @@ add_library(stiff
   linear/mumps_factor.cpp
   linear/iterative.cpp
   linear/gmres_near.cpp
+  linear/gamg.cpp
   solve/static_solve.cpp
   solve/prepared_system.cpp
+  solve/rigid_blocks.cpp
   solve/strain_columns.cpp
   solve/active_set.cpp
   solve/tangent.cpp
@@ -48,6 +50,19 @@ target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${MUM
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
                             PRIVATE ${SUITESPARSE_LIBRARIES} ${MUMPS_dmumps_LIBRARY} ${MUMPS_common_LIBRARY} ${HDF5_C_LIBRARIES})
 target_compile_options(stiff PRIVATE -Wall -Wextra)
+# PETSc (Debian petsc-dev, with MPI under it) for the gamg backend: optional, and only gamg.cpp sees
+# its headers (the rest of libstiff uses sequential MUMPS, whose mpi.h stands in for MPI's).
+pkg_check_modules(PETSC QUIET IMPORTED_TARGET PETSc)
+find_package(MPI QUIET COMPONENTS C)
+option(GRANSTIFF_PETSC "Build the gamg backend on PETSc when PETSc is installed" ON)
+if(GRANSTIFF_PETSC AND PETSC_FOUND AND MPI_C_FOUND)
+  set_property(SOURCE linear/gamg.cpp APPEND PROPERTY COMPILE_DEFINITIONS GRANSTIFF_HAVE_PETSC)
+  set_property(SOURCE linear/gamg.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${PETSC_INCLUDE_DIRS} ${MPI_C_INCLUDE_DIRS})
+  target_link_libraries(stiff PRIVATE PkgConfig::PETSC MPI::MPI_C)
+  message(STATUS "granstiff: the gamg backend on PETSc ${PETSC_VERSION}")
+else()
+  message(STATUS "granstiff: no PETSc (or GRANSTIFF_PETSC=OFF): --solver gamg is not built")
+endif()
 
 # The interface (docs/design.md "Public and internal headers"); tests/layout checks that no public
 # header includes an internal one.

@@ -44,8 +44,9 @@ Backend parse_backend(const std::string& name) {
   if (name == "cg") return Backend::cg;
   if (name == "bicgstab") return Backend::bicgstab;
   if (name == "gmres") return Backend::gmres;
+  if (name == "gamg") return Backend::gamg;
   throw std::invalid_argument("solver: unknown backend '" + name +
-                              "' (cholmod, mumps, umfpack, eigen, iterative, cg, bicgstab, gmres or auto)");
+                              "' (cholmod, mumps, umfpack, eigen, iterative, cg, bicgstab, gmres, gamg or auto)");
 }
 
 std::string to_string(Backend b) {
@@ -59,12 +60,14 @@ std::string to_string(Backend b) {
     case Backend::cg: return "cg";
     case Backend::bicgstab: return "bicgstab";
     case Backend::gmres: return "gmres";
+    case Backend::gamg: return "gamg";
   }
   return "?";
 }
 
 bool is_iterative(Backend b) {
-  return b == Backend::iterative || b == Backend::cg || b == Backend::bicgstab || b == Backend::gmres;
+  return b == Backend::iterative || b == Backend::cg || b == Backend::bicgstab || b == Backend::gmres ||
+         b == Backend::gamg;
 }
 
 Preconditioner parse_preconditioner(const std::string& name) {
@@ -129,6 +132,7 @@ Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,
     case Backend::cg:
     case Backend::bicgstab:
     case Backend::gmres: s = solve_iterative(K, B, backend, iterative); break;
+    case Backend::gamg: s = solve_gamg(K, B, symmetric, iterative); break;
     default: s = solve_eigen(K, B, symmetric);
   }
   const auto t0 = Clock::now();

@@ -15,7 +15,9 @@
 namespace stiff {
 
 // `iterative` is cg for a symmetric K, bicgstab otherwise (as `automatic` picks a direct one).
-enum class Backend { automatic, cholmod, mumps, umfpack, eigen, iterative, cg, bicgstab, gmres };
+// `gamg`: PETSc's smoothed-aggregation multigrid with the particles' rigid-body motions as its
+// near-null space, preconditioning CG (symmetric K) or GMRES (gamg.cpp; needs a build with PETSc).
+enum class Backend { automatic, cholmod, mumps, umfpack, eigen, iterative, cg, bicgstab, gmres, gamg };
 Backend parse_backend(const std::string& name);  // throws std::invalid_argument naming the value
 std::string to_string(Backend b);
 bool is_iterative(Backend b);
@@ -26,6 +28,16 @@ bool is_iterative(Backend b);
 enum class Preconditioner { automatic, jacobi, block_jacobi, incomplete_cholesky, incomplete_lut };
 Preconditioner parse_preconditioner(const std::string& name);
 std::string to_string(Preconditioner p);
+
+// K's unknowns grouped per particle, as multigrid wants them: each particle's 3 translations and 3
+// (scaled) rotations form one block of 6, the pinned particle's missing translations padded by
+// decoupled rows, and the 6 rigid-body motions of the packing in that numbering (prepare_system).
+struct RigidBlocks {
+  std::vector<int> blocked_index;  // unknown -> its row in the blocked numbering
+  int blocked_size = 0;            // a multiple of 6
+  std::vector<int> padded;         // blocked rows with no unknown
+  Eigen::MatrixXd near_null;       // blocked_size x 6: 3 translations, 3 rotations (u = w x x, R theta = R w)
+};
 
 struct IterativeOptions {
   double tolerance = 1e-8;   // per column, ||K x - b||_2 / ||b||_2
@@ -39,6 +51,7 @@ struct IterativeOptions {
   // magnitude, and at these sizes one thread is as fast as two on idle cores.
   int threads = 1;
   int gmres_restart = 50;
+  std::shared_ptr<const RigidBlocks> rigid_blocks;  // gamg: the particles' blocks (required)
   double ilut_drop_tolerance = 1e-4;  // incomplete LUT: drop entries below this (relative to the row)
   int ilut_fill_factor = 10;          // keep at most this many times the row's non-zeros
 };
@@ -158,6 +171,11 @@ class CholeskyFactor : public Factor {
 // UMFPACK), and is reset otherwise.
 Solution solve(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend, bool symmetric,
                const IterativeOptions& iterative = {}, std::shared_ptr<const Factor>* keep = nullptr);
+
+// PETSc's GAMG-preconditioned CG (symmetric K) or GMRES (gamg.cpp), each column to options.tolerance.
+// Throws std::runtime_error when the build has no PETSc or options.rigid_blocks is missing.
+Solution solve_gamg(const SparseMatrix& K, const Eigen::MatrixXd& B, bool symmetric, const IterativeOptions& options);
+bool gamg_available();  // built with PETSc
 
 // The iterative backends (iterative.cpp); `backend` is cg, bicgstab or gmres.
 Solution solve_iterative(const SparseMatrix& K, const Eigen::MatrixXd& B, Backend backend,

@@ -103,8 +103,10 @@ PreparedSystem prepare_system(const ContactNetwork& net, const NetworkSetup& set
     for (int c = 0; c < sys.K_solve.outerSize(); ++c)
       for (SparseMatrix::InnerIterator it(sys.K_solve, c); it; ++it) it.valueRef() *= sys.D[it.row()] * sys.D[c];
   sys.L_scaled = sys.D.asDiagonal() * L;
-  // Block Jacobi works on each particle's unknowns together.
+  // Block Jacobi works on each particle's unknowns together; multigrid on blocks of 6.
   sys.iterative_options = opt.iterative;
+  if (opt.backend == Backend::gamg && !sys.iterative_options.rigid_blocks)
+    sys.iterative_options.rigid_blocks = std::make_shared<const RigidBlocks>(rigid_blocks(net, dofs, sys.mean_radius));
   if (sys.iterative_options.block_starts.empty())
     for (std::size_t p = 0; p < dofs.translation.size(); ++p) {
       const std::int32_t first = dofs.translation[p] >= 0 ? dofs.translation[p] : dofs.rotation[p];

@@ -45,6 +45,10 @@ struct PreparedSystem {
   bool iterative = false;              // options.backend is an iterative one
 };
 
+// The particles' blocks of K's unknowns and the packing's rigid-body motions, with rotations measured
+// as `length` theta (the solve's scaling), for the gamg backend (rigid_blocks.cpp).
+RigidBlocks rigid_blocks(const ContactNetwork& network, const DofMap& dofs, double length);
+
 // The system for the slip states `states` (one per contact). Times the assembly and the floppy-mode
 // search and tethering.
 PreparedSystem prepare_system(const ContactNetwork& network, const NetworkSetup& setup,

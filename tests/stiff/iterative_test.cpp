@@ -4,6 +4,7 @@
 // (defined = false and a warning), never silent.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -85,6 +86,43 @@ TEST(Iterative, BicgstabAndGmresConvergeToUmfpack) {
   EXPECT_EQ(run(net, true, stiff::Backend::iterative).solver.backend, "bicgstab");
   // CG needs a symmetric K, as CHOLMOD does.
   EXPECT_THROW(run(net, true, stiff::Backend::cg), std::invalid_argument);
+}
+
+// PETSc's multigrid with the rigid-body near-null space: the same A as the direct solves, symmetric
+// (CG) and with the prestress terms (GMRES), and on the sliding K.
+TEST(Iterative, GamgConvergesToTheDirectSolves) {
+  if (!stiff::gamg_available()) GTEST_SKIP() << "built without PETSc";
+  const auto law = glass(10.0);
+  const auto net = stiff::network_from_state(disordered(law, 35), law);
+  expect_converges(net, false, stiff::Backend::gamg, stiff::Preconditioner::automatic,
+                   run(net, false, stiff::Backend::cholmod).A);
+  expect_converges(net, true, stiff::Backend::gamg, stiff::Preconditioner::automatic,
+                   run(net, true, stiff::Backend::umfpack).A);
+  EXPECT_EQ(run(net, true, stiff::Backend::gamg).solver.backend, "gamg");
+  // The fifth of the contacts most loaded tangentially put at the cap of a mu chosen for that.
+  stiff::ContactNetwork at_cap = net;
+  std::vector<double> ratio;
+  for (std::size_t c = 0; c < net.n_contacts(); ++c)
+    if (net.normal_force[c] > 0) ratio.push_back(net.tangential_force[c].norm() / net.normal_force[c]);
+  std::sort(ratio.begin(), ratio.end());
+  at_cap.friction = ratio[ratio.size() * 4 / 5];
+  for (std::size_t c = 0; c < net.n_contacts(); ++c)
+    if (net.normal_force[c] > 0 && net.tangential_force[c].norm() >= at_cap.friction * net.normal_force[c]) {
+      at_cap.sliding[c] = 1;
+      at_cap.tangential_force[c] *= at_cap.friction * net.normal_force[c] / net.tangential_force[c].norm();
+    }
+  stiff::SolveOptions o;
+  o.contacts = stiff::ContactMode::sliding;
+  o.backend = stiff::Backend::umfpack;
+  const auto direct = stiff::static_solve(at_cap, o);
+  ASSERT_GT(direct.n_sliding, 10u);
+  o.backend = stiff::Backend::gamg;
+  o.iterative.tolerance = 1e-8;
+  const auto r = stiff::static_solve(at_cap, o);
+  std::printf("  sliding (%zu contacts at the cap): gamg iterations %d, |A - A_direct|/|A_direct| %.2e\n",
+              direct.n_sliding, r.solver.iterations, rel(r.A, direct.A));
+  EXPECT_TRUE(r.solver.converged);
+  EXPECT_LT(rel(r.A, direct.A), 1e-7);
 }
 
 TEST(Iterative, IterationCapIsReportedNotSilent) {
