@@ -32,7 +32,11 @@ bool gamg_available() { return true; }
 namespace {
 
 void check(PetscErrorCode code, const char* what) {
-  if (code) throw std::runtime_error(std::string("gamg: PETSc failed in ") + what + " (error " + std::to_string(code) + ")");
+  if (!code) return;
+  const char* text = nullptr;
+  PetscErrorMessage(code, &text, nullptr);
+  throw std::runtime_error(std::string("gamg: PETSc failed in ") + what + ": " + (text ? text : "?") + " (error " +
+                           std::to_string(code) + ")");
 }
 
 // PETSc (and MPI under it) started once, quietly, and stopped at exit.
