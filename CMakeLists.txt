@@ -19,7 +19,15 @@ if(GRANSTIFF_SANITIZE)
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
+# The Python module; not in the sanitizer build, whose instrumented code an uninstrumented python
+# cannot load (the libraries it wraps are tested there through the C++ suites).
+if(GRANSTIFF_SANITIZE)
+  option(GRANSTIFF_PYTHON "Build the Python module granstiff (python/)" OFF)
+else()
+  option(GRANSTIFF_PYTHON "Build the Python module granstiff (python/)" ON)
+endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -41,6 +49,10 @@ add_custom_target(git_hash
 add_subdirectory(libdem)
 add_subdirectory(libstiff)
 add_subdirectory(apps)
+include(cmake/granstiff_install.cmake)
+if(GRANSTIFF_PYTHON)
+  add_subdirectory(python)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

@@ -25,7 +25,10 @@ add_library(dem
   io/atomic_file.cpp
   io/text_file.cpp
 )
-target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
+# Installed, the headers sit under include/granstiff (libdem/..., libstiff/... as in the tree).
+target_compile_features(dem PUBLIC cxx_std_20)
+target_include_directories(dem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/granstiff>)
 target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
 target_include_directories(dem PRIVATE ${HDF5_C_INCLUDE_DIRS} ${GRANSTIFF_GENERATED_DIR})
 add_dependencies(dem git_hash)
@@ -74,3 +77,11 @@ list(TRANSFORM dem_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 target_sources(dem
   PUBLIC FILE_SET HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${dem_public_headers}
   PRIVATE FILE_SET internal TYPE HEADERS BASE_DIRS ${PROJECT_SOURCE_DIR} FILES ${dem_internal_headers})
+
+# The installed package's name for it (granstiff::dem, cmake/granstiff_install.cmake); PIC because
+# the Python module links it into a shared object.
+add_library(granstiff::dem ALIAS dem)
+set_target_properties(dem PROPERTIES EXPORT_NAME dem OUTPUT_NAME granstiff_dem POSITION_INDEPENDENT_CODE ON)
+install(TARGETS dem EXPORT granstiffTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/granstiff)

@@ -71,3 +71,10 @@ target_sources(stiff
 if(GRANSTIFF_SANITIZE)
   set_source_files_properties(linear/iterative.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=enum")
 endif()
+
+# The installed package's name for it (granstiff::stiff); PIC for the Python module.
+add_library(granstiff::stiff ALIAS stiff)
+set_target_properties(stiff PROPERTIES EXPORT_NAME stiff OUTPUT_NAME granstiff_stiff POSITION_INDEPENDENT_CODE ON)
+install(TARGETS stiff EXPORT granstiffTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/granstiff)
