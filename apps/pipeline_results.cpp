@@ -17,20 +17,23 @@ struct Column {
   std::string name;
   std::function<double(const CaseResult&)> number;       // numeric column
   std::function<std::string(const CaseResult&)> text;    // or text column
+  std::string unit;  // SI, the dataset's `unit` attribute in results.h5 ("": a count or a ratio)
 };
 
 double ti(const CaseResult& r, const char* key) { return r.tensor["ti_constants"][key].get<double>(); }
 
 std::vector<Column> columns() {
   std::vector<Column> c;
-  auto num = [&c](std::string name, std::function<double(const CaseResult&)> f) { c.push_back({std::move(name), std::move(f), {}}); };
-  auto txt = [&c](std::string name, std::function<std::string(const CaseResult&)> f) { c.push_back({std::move(name), {}, std::move(f)}); };
+  auto num = [&c](std::string name, std::function<double(const CaseResult&)> f, std::string unit = "") {
+    c.push_back({std::move(name), std::move(f), {}, std::move(unit)});
+  };
+  auto txt = [&c](std::string name, std::function<std::string(const CaseResult&)> f) { c.push_back({std::move(name), {}, std::move(f), ""}); };
   num("seed", [](const CaseResult& r) { return static_cast<double>(r.seed); });
   num("star_index", [](const CaseResult& r) { return r.star_index; });
   num("gamma_over_phi0", [](const CaseResult& r) { return r.gamma_over_phi0; });
   num("gamma", [](const CaseResult& r) { return r.gamma; });
-  num("pressure", [](const CaseResult& r) { return r.pressure; });
-  num("q", [](const CaseResult& r) { return r.q; });
+  num("pressure", [](const CaseResult& r) { return r.pressure; }, "Pa");
+  num("q", [](const CaseResult& r) { return r.q; }, "Pa");
   txt("case", [](const CaseResult& r) { return r.spec.name; });
   txt("method", [](const CaseResult& r) { return method_text(r.spec); });
   txt("contacts", [](const CaseResult& r) { return contacts_text(r.spec); });
@@ -41,15 +44,15 @@ std::vector<Column> columns() {
   num("consistent", [](const CaseResult& r) { return r.spec.consistent; });
   num("cap_tolerance", [](const CaseResult& r) { return r.spec.cap_tolerance; });
   for (const char* k : {"A1111", "A3333", "A1122", "A1133", "A3311", "A2323", "A1212"})
-    num(k, [k](const CaseResult& r) { return ti(r, k); });
+    num(k, [k](const CaseResult& r) { return ti(r, k); }, "Pa");
   // The components themselves (not the closest TI tensor's), averaged over the isotropic plane.
-  num("A1133_raw", [](const CaseResult& r) { return 0.5 * (r.A(0, 2) + r.A(1, 2)); });
-  num("A3311_raw", [](const CaseResult& r) { return 0.5 * (r.A(2, 0) + r.A(2, 1)); });
+  num("A1133_raw", [](const CaseResult& r) { return 0.5 * (r.A(0, 2) + r.A(1, 2)); }, "Pa");
+  num("A3311_raw", [](const CaseResult& r) { return 0.5 * (r.A(2, 0) + r.A(2, 1)); }, "Pa");
   num("ti_n_constants", [](const CaseResult& r) { return r.tensor["ti_n_constants"].get<double>(); });
   num("major_symmetry_defect", [](const CaseResult& r) { return r.tensor["major_symmetry_defect"].get<double>(); });
   num("ti_distance", [](const CaseResult& r) { return r.tensor["ti_distance"].get<double>(); });
-  num("bulk_modulus", [](const CaseResult& r) { return r.tensor["isotropic"]["bulk_modulus"].get<double>(); });
-  num("shear_modulus", [](const CaseResult& r) { return r.tensor["isotropic"]["shear_modulus"].get<double>(); });
+  num("bulk_modulus", [](const CaseResult& r) { return r.tensor["isotropic"]["bulk_modulus"].get<double>(); }, "Pa");
+  num("shear_modulus", [](const CaseResult& r) { return r.tensor["isotropic"]["shear_modulus"].get<double>(); }, "Pa");
   num("n_particles", [](const CaseResult& r) { return static_cast<double>(r.n_particles); });
   num("n_contacts", [](const CaseResult& r) { return static_cast<double>(r.n_contacts); });
   num("n_active_contacts", [](const CaseResult& r) { return static_cast<double>(r.n_active_contacts); });
@@ -60,10 +63,10 @@ std::vector<Column> columns() {
   num("converged", [](const CaseResult& r) { return r.converged; });
   num("solves", [](const CaseResult& r) { return r.solves; });
   num("residual", [](const CaseResult& r) { return r.residual; });
-  num("wall_time", [](const CaseResult& r) { return r.seconds; });
-  num("t_assembly", [](const CaseResult& r) { return r.t_assembly; });
-  num("t_factorisation", [](const CaseResult& r) { return r.t_factorisation; });
-  num("t_solves", [](const CaseResult& r) { return r.t_solves; });
+  num("wall_time", [](const CaseResult& r) { return r.seconds; }, "s");
+  num("t_assembly", [](const CaseResult& r) { return r.t_assembly; }, "s");
+  num("t_factorisation", [](const CaseResult& r) { return r.t_factorisation; }, "s");
+  num("t_solves", [](const CaseResult& r) { return r.t_solves; }, "s");
   return c;
 }
 
@@ -100,7 +103,7 @@ void write_results_h5(const std::string& path, const std::vector<CaseResult>& ro
       if (c.number) {
         std::vector<double> v;
         for (const auto& r : rows) v.push_back(c.number(r));
-        h5::write_dataset(table, c.name, H5T_NATIVE_DOUBLE, v.data(), {v.size()}, "");
+        h5::write_dataset(table, c.name, H5T_NATIVE_DOUBLE, v.data(), {v.size()}, c.unit);
       } else {
         std::vector<std::string> v;
         for (const auto& r : rows) v.push_back(c.text(r));

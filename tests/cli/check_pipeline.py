@@ -63,6 +63,13 @@ with h5py.File(os.path.join(out, "results.h5"), "r") as h:
     assert h["seed-5/star-2/sliding_loading/A_mandel"].shape == (6, 6)
     assert h["seed-6/star-0/frozen/A"].shape == (3, 3, 3, 3)
     assert "run" in h.attrs and "report" in h["seed-5/star-1/frozen"].attrs
+    # SI units on every dimensional dataset; none on counts and ratios.
+    for name, unit in [("table/pressure", "Pa"), ("table/q", "Pa"), ("table/A1133", "Pa"), ("table/A3311_raw", "Pa"),
+                       ("table/bulk_modulus", "Pa"), ("table/wall_time", "s"), ("table/t_solves", "s"),
+                       ("seed-5/star-2/sliding_loading/A_mandel", "Pa"), ("seed-6/star-0/frozen/A", "Pa")]:
+        got = h[name].attrs.get("unit")
+        assert (got.decode() if isinstance(got, bytes) else got) == unit, (name, got)
+    assert "unit" not in h["table/n_contacts"].attrs and "unit" not in h["table/major_symmetry_defect"].attrs
     h5_verdicts = json.loads(h.attrs["verdicts"])
 # The claims are decided by the pipeline (verdicts.json), the report only formats them.
 with open(os.path.join(out, "verdicts.json")) as f:

@@ -3,8 +3,12 @@
 usage: check_matches_cli.py GRANSTIFF CHECKPOINT...
 """
 import json
+import os
 import subprocess
 import sys
+import tempfile
+
+import h5py
 
 import numpy as np
 
@@ -51,3 +55,15 @@ for path in checkpoints:
     frictionless = granstiff.read_network(path, mu=0)
     assert frictionless.friction == 0 and not frictionless.tangential_stiffness.any()
     assert not frictionless.tangential_force.any() and frictionless.n_contacts == net.n_contacts
+
+# `solve --out` stores the same A, with its unit.
+with tempfile.TemporaryDirectory() as tmp:
+    out = os.path.join(tmp, "solve.h5")
+    subprocess.run([exe, "solve", checkpoints[0], "--out", out], check=True, capture_output=True)
+    s = granstiff.solve(granstiff.read_network(checkpoints[0]))
+    with h5py.File(out, "r") as h:
+        for name in ["A", "A_affine", "A_mandel", "A_affine_mandel"]:
+            unit = h[name].attrs["unit"]
+            assert (unit.decode() if isinstance(unit, bytes) else unit) == "Pa", (name, unit)
+        assert rel(s.A, h["A"][()]) <= 1e-12 and rel(s.A_mandel, h["A_mandel"][()]) <= 1e-12
+print("solve --out: A as the module's, unit Pa")
