@@ -17,6 +17,9 @@
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "libstiff/tensor/transverse_isotropy.hpp"
+#include "libstiff/theory/mean_field.hpp"
+#include "libstiff/theory/pair_relaxation.hpp"
+#include "libstiff/theory/pair_system.hpp"
 
 namespace py = pybind11;
 
@@ -237,6 +240,31 @@ Solution solve(const stiff::ContactNetwork& net, const std::string& contacts, co
   return s;
 }
 
+stiff::SolveOptions contact_options(const std::string& contacts, const std::string& direction, bool geometric) {
+  stiff::SolveOptions o;
+  o.contacts = stiff::parse_contact_mode(contacts);
+  o.direction = stiff::parse_direction(direction);
+  o.geometric = geometric;
+  return o;
+}
+
+// The theory's estimates of A (docs/theory.md) on the contact states a solve with the same options
+// would assume.
+stiff::TheoryEstimate estimate(const stiff::ContactNetwork& net, const std::string& theory, const std::string& contacts,
+                               const std::string& direction, bool geometric) {
+  const stiff::SolveOptions o = contact_options(contacts, direction, geometric);
+  if (theory != "affine" && theory != "pair" && theory != "statistical" && theory != "statistical_isotropic")
+    throw py::value_error("theory: '" + theory + "', expected affine, pair, statistical or statistical_isotropic");
+  if (net.n_contacts() == 0) throw py::value_error("network: holds no touching contact");
+  py::gil_scoped_release release;
+  if (theory == "pair") return stiff::network_pair_relaxation(net, o);
+  const stiff::PairSystem system = stiff::build_pair_system(net, o);
+  if (theory == "affine") return stiff::affine_estimate(system, o);
+  stiff::StatisticalOptions statistical;
+  statistical.isotropic = theory == "statistical_isotropic";
+  return stiff::statistical_estimate(system, o, statistical);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(granstiff, m) {
@@ -346,6 +374,26 @@ PYBIND11_MODULE(granstiff, m) {
       .def_property_readonly("report", [](const Solution& s) { return json_to_python(s.report); },
                              "the report `granstiff solve --json` prints, as a dict");
 
+  py::class_<stiff::TheoryEstimate>(m, "Estimate", "A theoretical estimate of A (docs/theory.md)")
+      .def_readonly("name", &stiff::TheoryEstimate::name)
+      .def_property_readonly("A", [](const stiff::TheoryEstimate& e) { return tensor_array(e.A); }, "(3, 3, 3, 3), Pa")
+      .def_property_readonly("A_mandel", [](const stiff::TheoryEstimate& e) { return stiff::to_mandel(e.A); },
+                             "(6, 6) Mandel form, Pa")
+      .def_property_readonly("A_affine", [](const stiff::TheoryEstimate& e) { return tensor_array(e.A_affine); },
+                             "its affine part, (3, 3, 3, 3), Pa")
+      .def_property_readonly("major_symmetry_defect", [](const stiff::TheoryEstimate& e) { return e.symmetry.defect; })
+      .def_property_readonly("affine_defect", [](const stiff::TheoryEstimate& e) { return e.symmetry.affine_defect; })
+      .def_property_readonly("fluctuation_defect",
+                             [](const stiff::TheoryEstimate& e) { return e.symmetry.fluctuation_defect; })
+      .def_property_readonly("floor", [](const stiff::TheoryEstimate& e) { return e.symmetry.floor; },
+                             "the estimator's defect with every contact sticking (NaN: not computed)")
+      .def_property_readonly("ti", [](const stiff::TheoryEstimate& e) { return ti_dict(e.symmetry.ti); },
+                             "closest transversely isotropic constants (six), Pa")
+      .def_property_readonly("inadmissible_fraction",
+                             [](const stiff::TheoryEstimate& e) { return e.admissibility.inadmissible_fraction; },
+                             "of the contacts assumed sliding and the six columns, those that would stick")
+      .def_readonly("seconds", &stiff::TheoryEstimate::seconds);
+
   m.def("read_network", &read_network, py::arg("path"), py::arg("mu") = py::none(),
         "The contact network of a checkpoint; Hertz-Mindlin of its material at friction mu (None: the state's own). "
         "`granstiff solve --contacts frozen` reads a frictionless state at mu = 1.");
@@ -362,6 +410,10 @@ PYBIND11_MODULE(granstiff, m) {
         "The static solve (as `granstiff solve`): contacts frozen|sliding, direction loading|unloading, geometric: "
         "the prestress terms; solver auto|cholmod|mumps|umfpack|eigen (exact) or iterative|cg|bicgstab|gmres "
         "(to `tolerance`).");
+  m.def("estimate", &estimate, py::arg("network"), py::arg("theory") = "pair", py::arg("contacts") = "frozen",
+        py::arg("direction") = "loading", py::arg("geometric") = true,
+        "A theoretical estimate of A: affine (nothing relaxes), pair (network pair relaxation), statistical or "
+        "statistical_isotropic (the statistical pair theory), on the contact states `solve` would assume.");
   m.def("to_mandel", [](const Doubles& A) { return stiff::to_mandel(components_of(A)); }, py::arg("A"),
         "Mandel (6, 6) of a (3, 3, 3, 3) tensor or of (6, 6) components");
   m.def("major_symmetry_defect", [](const Doubles& A) { return stiff::major_symmetry_defect(components_of(A)); },

@@ -74,6 +74,11 @@ for mu, k_t in [(0.0, 0.0), (0.5, K_T)]:
     assert ti["distance"] > 1e-3
     for name in ["A1111", "A3333", "A1122", "A1133", "A2323", "A1212", "distance"]:
         assert abs(ti[name] - ti_expected[name]) < 1e-8 * abs(ti_expected[name]), (name, ti[name], ti_expected[name])
+    # Every theoretical estimate is exact here: no particle moves off the affine field.
+    for theory in ["affine", "pair", "statistical", "statistical_isotropic"]:
+        e = granstiff.estimate(net, theory=theory, geometric=False)
+        assert rel(e.A, expected) < 1e-8, (theory, rel(e.A, expected))
+        assert e.A_mandel.shape == (6, 6) and e.major_symmetry_defect < 1e-10, theory
     # With the prestress terms the response stays affine by symmetry, and the terms are there.
     g = granstiff.solve(net, geometric=True)
     assert rel(g.A, g.A_affine) < 1e-8 and rel(g.A, s.A) > 1e-5

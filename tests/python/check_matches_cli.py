@@ -23,6 +23,14 @@ cases = [  # (CLI arguments, module arguments)
 ]
 
 
+def raises_value_error(f, *args, **kw):
+    try:
+        f(*args, **kw)
+    except ValueError as e:
+        return e
+    raise AssertionError(f"{f.__name__} did not raise ValueError")
+
+
 def rel(a, b):
     return np.linalg.norm(np.asarray(a) - np.asarray(b)) / np.linalg.norm(b)
 
@@ -45,6 +53,15 @@ for path in checkpoints:
         assert s.n_sliding == cli["n_sliding"], what
         assert s.report["n_contacts"] == cli["n_contacts"] == net.n_contacts, what
         print(f"{what}: |dA|/|A| = {rel(s.A_mandel, cli['A_mandel']):.1e}, defect {s.major_symmetry_defect:.3e}")
+    # The affine estimate is the solve's affine tensor; the pair estimate relaxes part of the way.
+    for kw in [dict(contacts="frozen"), dict(contacts="sliding", direction="loading")]:
+        s = granstiff.solve(net, **kw)
+        affine = granstiff.estimate(net, theory="affine", **kw)
+        assert rel(affine.A, s.A_affine) <= 1e-10, (path, kw, rel(affine.A, s.A_affine))
+        pair = granstiff.estimate(net, theory="pair", **kw)
+        assert rel(pair.A, s.A_affine) > 1e-3 and rel(pair.A, s.A) > 1e-3, (path, kw)
+        assert np.linalg.norm(pair.A) < np.linalg.norm(s.A_affine), (path, kw)
+    assert "theory" in str(raises_value_error(granstiff.estimate, net, theory="bogus"))
     # The network's arrays are the checkpoint's: the Love-Weber stress from them is the solve's.
     f = net.normal_force[:, None] * net.normal + net.tangential_force
     sigma = -np.einsum("ci,cj->ij", f, net.branch) / net.volume
