@@ -82,6 +82,8 @@ target_sources(dem
 # the Python module links it into a shared object.
 add_library(granstiff::dem ALIAS dem)
 set_target_properties(dem PROPERTIES EXPORT_NAME dem OUTPUT_NAME granstiff_dem POSITION_INDEPENDENT_CODE ON)
+# PIC code that no one interposes: calls within the library stay direct and inlinable.
+target_compile_options(dem PRIVATE -fno-semantic-interposition)
 install(TARGETS dem EXPORT granstiffTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/granstiff)

@@ -75,6 +75,8 @@ endif()
 # The installed package's name for it (granstiff::stiff); PIC for the Python module.
 add_library(granstiff::stiff ALIAS stiff)
 set_target_properties(stiff PROPERTIES EXPORT_NAME stiff OUTPUT_NAME granstiff_stiff POSITION_INDEPENDENT_CODE ON)
+# PIC code that no one interposes: calls within the library stay direct and inlinable.
+target_compile_options(stiff PRIVATE -fno-semantic-interposition)
 install(TARGETS stiff EXPORT granstiffTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   FILE_SET HEADERS DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/granstiff)
