@@ -53,14 +53,16 @@ target_compile_options(stiff PRIVATE -Wall -Wextra)
 # PETSc (Debian petsc-dev, with MPI under it) for the gamg backend: optional, and only gamg.cpp sees
 # its headers (the rest of libstiff uses sequential MUMPS, whose mpi.h stands in for MPI's).
 pkg_check_modules(PETSC QUIET IMPORTED_TARGET PETSc)
-find_package(MPI QUIET COMPONENTS C)
+pkg_check_modules(MPI_C QUIET IMPORTED_TARGET mpi-c)  # Debian's MPI (OpenMPI), as PETSc's own build
 option(GRANSTIFF_PETSC "Build the gamg backend on PETSc when PETSc is installed" ON)
 if(GRANSTIFF_PETSC AND PETSC_FOUND AND MPI_C_FOUND)
   set_property(SOURCE linear/gamg.cpp APPEND PROPERTY COMPILE_DEFINITIONS GRANSTIFF_HAVE_PETSC)
   set_property(SOURCE linear/gamg.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${PETSC_INCLUDE_DIRS} ${MPI_C_INCLUDE_DIRS})
-  target_link_libraries(stiff PRIVATE PkgConfig::PETSC MPI::MPI_C)
+  target_link_libraries(stiff PRIVATE PkgConfig::PETSC PkgConfig::MPI_C)
+  set(GRANSTIFF_WITH_PETSC ON CACHE INTERNAL "libstiff links PETSc (the installed package finds it)")
   message(STATUS "granstiff: the gamg backend on PETSc ${PETSC_VERSION}")
 else()
+  set(GRANSTIFF_WITH_PETSC OFF CACHE INTERNAL "libstiff links PETSc (the installed package finds it)")
   message(STATUS "granstiff: no PETSc (or GRANSTIFF_PETSC=OFF): --solver gamg is not built")
 endif()
 
