@@ -1,13 +1,16 @@
 // granstiff solve CHECKPOINT --contacts frozen|sliding --direction loading|unloading
 //                 [--geometric on|off] [--consistent] [--solver auto|cholmod|mumps|umfpack|eigen|iterative|cg|bicgstab|gmres]
 //                 [--tolerance T] [--max-iterations N] [--preconditioner auto|jacobi|block-jacobi|ichol|ilut]
-//                 [--json] [--out FILE.h5]
-// The static solve of a checkpoint's contact network (libstiff, docs/stiffness.md).
+//                 [--estimates LIST] [--json] [--out FILE.h5]
+// The static solve of a checkpoint's contact network (libstiff, docs/stiffness.md), and beside it the
+// theory's estimates of the same network (docs/theory.md).
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "apps/commands.hpp"
 #include "apps/tensor_summary.hpp"
@@ -15,6 +18,7 @@
 #include "libstiff/solve/report.hpp"
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
+#include "libstiff/theory/estimate_set.hpp"
 
 namespace granstiff {
 
@@ -23,6 +27,7 @@ namespace {
 struct SolveArgs {
   std::string checkpoint, contacts = "frozen", direction = "loading", geometric = "on", solver = "auto", out;
   std::string preconditioner = "auto";
+  std::string estimates = "all";
   double tolerance = 1e-8;
   int max_iterations = 0;
   bool consistent = false, json = false;
@@ -75,6 +80,28 @@ void print_summary(const stiff::StaticSolveResult& r, const nlohmann::json& j, c
   for (const auto& w : r.warnings) std::printf("  warning: %s\n", w.c_str());
 }
 
+// The estimates' block: the split of A1133 and A3311 the study reads, and where the defect comes from.
+void print_estimates(const std::vector<stiff::TheoryEstimate>& asked, const nlohmann::json& estimates) {
+  if (asked.empty()) return;
+  std::printf("  theory estimates (docs/theory.md; error = ||A_est - A||/||A|| against this solve), GPa:\n");
+  for (const auto& est : asked) {
+    const std::string& name = est.name;
+    const auto& e = estimates[name];
+    const auto& ti = e["ti_constants"];
+    const auto& s = e["symmetry"];
+    auto value = [](const nlohmann::json& v) { return v.is_null() ? std::nan("") : v.get<double>(); };
+    std::printf("    %-12s %7.3f s  error %.2e  A1111 %.4f A3333 %.4f A1133 %.4f A3311 %.4f A2323 %.4f  defect %.2e "
+                "(affine part %.2e, fluctuation part %.2e, floor %.2e)",
+                name.c_str(), e["seconds"].get<double>(), value(e["error"]), ti["A1111"].get<double>() / 1e9,
+                ti["A3333"].get<double>() / 1e9, ti["A1133"].get<double>() / 1e9, ti["A3311"].get<double>() / 1e9,
+                ti["A2323"].get<double>() / 1e9, value(s["defect"]), value(s["affine_defect"]),
+                value(s["fluctuation_defect"]), value(s["floor"]));
+    if (e.contains("admissibility"))
+      std::printf(", inadmissible %.3f", e["admissibility"]["inadmissible_fraction"].get<double>());
+    std::printf("\n");
+  }
+}
+
 }  // namespace
 
 void register_solve(CLI::App& app) {
@@ -104,6 +131,9 @@ void register_solve(CLI::App& app) {
   cmd->add_option("--preconditioner", a->preconditioner,
                   "iterative solvers: auto (block-jacobi for cg, ilut otherwise), jacobi, block-jacobi, ichol, ilut")
       ->check(CLI::IsMember({"auto", "jacobi", "block-jacobi", "ichol", "ilut"}));
+  cmd->add_option("--estimates", a->estimates,
+                  "Theory estimates beside the solve, comma-separated: affine, pair, statistical, closed_form; all "
+                  "(default) or none (docs/theory.md)");
   cmd->add_flag("--json", a->json, "Print one JSON object (documented in docs/stiffness.md)");
   cmd->add_option("--out", a->out, "Also store the tensors and the report in this HDF5 file");
   cmd->callback([a] {
@@ -116,6 +146,7 @@ void register_solve(CLI::App& app) {
     o.iterative.tolerance = a->tolerance;
     o.iterative.max_iterations = a->max_iterations;
     o.iterative.preconditioner = stiff::parse_preconditioner(a->preconditioner);
+    const std::vector<stiff::EstimateKind> kinds = stiff::parse_estimate_list(a->estimates);
     const auto t0 = std::chrono::steady_clock::now();
     // Frozen means every contact sticks: a frictionless state's contacts get the Mindlin K_T of
     // mu = 1 (with no stored tangential force), not K_T = 0 (a central-force network).
@@ -137,10 +168,21 @@ void register_solve(CLI::App& app) {
       r.warnings.insert(r.warnings.begin(),
                         "the state is frictionless: frozen gives every contact the sticking (Mindlin) K_T of mu = 1 "
                         "with no stored tangential force");
-    const nlohmann::json j = stiff::report_json(r, a->checkpoint, read_seconds);
+    nlohmann::json j = stiff::report_json(r, a->checkpoint, read_seconds);
+    // The estimates of the network the solve used, in its contact states (the active-set iteration
+    // of --consistent aside: they take the contacts at the cap as sliding).
+    std::vector<stiff::TheoryEstimate> estimates;
+    try {
+      estimates = stiff::theory_estimates(net, o, kinds);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(a->checkpoint + ": " + e.what());
+    }
+    const bool sliding_loading = o.contacts == stiff::ContactMode::sliding && o.direction == stiff::Direction::loading;
+    j["estimates"] = nlohmann::json::object();
+    for (const auto& e : estimates) j["estimates"][e.name] = stiff::estimate_json(e, r.A, sliding_loading);
     if (!a->out.empty()) stiff::write_report_h5(a->out, r, j);
     if (a->json) std::cout << j.dump(2) << "\n";
-    else print_summary(r, j, a->checkpoint);
+    else print_summary(r, j, a->checkpoint), print_estimates(estimates, j["estimates"]);
   });
 }
 

@@ -43,6 +43,7 @@ add_library(stiff
   theory/estimate.cpp
   theory/mean_field.cpp
   theory/moment_closure.cpp
+  theory/estimate_set.cpp
 )
 target_include_directories(stiff SYSTEM PRIVATE ${SUITESPARSE_INCLUDE_DIR} ${MUMPS_INCLUDE_DIR} ${HDF5_C_INCLUDE_DIRS})
 target_link_libraries(stiff PUBLIC dem Eigen3::Eigen nlohmann_json::nlohmann_json
@@ -58,7 +59,7 @@ set(stiff_public_headers
   solve/static_solve.hpp solve/prepared_system.hpp solve/probe_sets.hpp solve/accuracy.hpp solve/report.hpp solve/stopwatch.hpp
   tensor/tensor.hpp tensor/transverse_isotropy.hpp tensor/voigt.hpp
   theory/pair_element.hpp theory/pair_system.hpp theory/pair_relaxation.hpp theory/estimate.hpp
-  theory/mean_field.hpp theory/moment_closure.hpp)
+  theory/mean_field.hpp theory/moment_closure.hpp theory/estimate_set.hpp)
 set(stiff_internal_headers linear/cholmod_view.hpp linear/direct_backends.hpp solve/steps.hpp)
 list(TRANSFORM stiff_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(TRANSFORM stiff_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

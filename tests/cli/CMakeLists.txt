@@ -106,3 +106,9 @@ add_test(NAME cli_probe_unload_first_json
          COMMAND /usr/bin/python3 -c "import json,subprocess,sys; j=json.loads(subprocess.run(sys.argv[1:],check=True,capture_output=True,text=True).stdout); o=j['options']; u=j['unload_first']; c=lambda a,b: abs(a-b)<=1e-12*abs(b); assert c(o['unload_first'],2e-5) and o['reload_fraction']==0.5, o; assert c(u['unload']['strain'][2][2],2e-5) and c(u['unload']['strain'][0][0],-1e-5) and c(u['reload']['strain'][2][2],-1e-5), u; assert u['unload']['contacts']['at_cap_before']==j['prerelaxation']['contacts']['at_cap_after'] and u['reload']['contacts']['at_cap_after']==j['n_sliding'], (u, j['n_sliding']); assert all(c['contacts']['contacts_before']==j['n_contacts'] for c in j['columns'])"
                  $<TARGET_FILE:granstiff> probe ${tiny_triaxial_out}/star-1.h5 --direction unloading --strain 1e-6 --tolerance 1e-6 --json --threads 1)
 set_tests_properties(cli_probe_unload_first_json PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial TIMEOUT 300)
+# granstiff solve --estimates on a sheared star point (sliding loading): the theory's estimates
+# beside the solve, their errors recomputed from the JSON's tensors.
+add_test(NAME cli_solve_estimates
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_estimates.py
+                 $<TARGET_FILE:granstiff> ${tiny_triaxial_out}/star-1.h5)
+set_tests_properties(cli_solve_estimates PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)

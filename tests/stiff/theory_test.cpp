@@ -15,6 +15,8 @@
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "libstiff/tensor/voigt.hpp"
+#include "libstiff/solve/accuracy.hpp"
+#include "libstiff/theory/estimate_set.hpp"
 #include "libstiff/theory/mean_field.hpp"
 #include "libstiff/theory/moment_closure.hpp"
 #include "libstiff/theory/pair_relaxation.hpp"
@@ -403,6 +405,71 @@ TEST(Theory, StatisticalEstimatesOnARandomPacking) {
   EXPECT_LT(rel(binned.A, single.A), 5e-2);
   EXPECT_EQ(binned.n_pairs, S.backbone.active_contact.size() - std::count(S.backbone.active_contact.begin(),
                                                                            S.backbone.active_contact.end(), 0));
+}
+
+// --- Several estimates at once (solve --estimates, the pipeline) ------------------------------
+
+TEST(Theory, EstimateListParsing) {
+  using K = stiff::EstimateKind;
+  EXPECT_EQ(stiff::parse_estimate_list("all"), (std::vector<K>{K::affine, K::pair, K::statistical, K::closed_form}));
+  EXPECT_TRUE(stiff::parse_estimate_list("none").empty());
+  EXPECT_EQ(stiff::parse_estimate_list("statistical,pair,pair"), (std::vector<K>{K::statistical, K::pair}));
+  try {
+    stiff::parse_estimate_list("pair,voigt");
+    ADD_FAILURE() << "an unknown estimate was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'voigt'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(stiff::parse_estimate_list(""), std::invalid_argument);
+}
+
+// On FCC the estimates of one shared system are the full solve (nothing relaxes), and their
+// JSON errors say so; nothing slides, so each floor is the estimate's own defect.
+TEST(Theory, EstimateSetOnFccIsTheSolve) {
+  const auto law = glass(1.0);
+  const auto net = stiff::network_from_state(fcc_lattice(3, lattice_spacing, R, law), law);
+  const auto opt = options(true);
+  const stiff::StaticSolveResult full = stiff::static_solve(net, opt);
+  const auto est = stiff::theory_estimates(net, opt, stiff::parse_estimate_list("all"));
+  ASSERT_EQ(est.size(), 4u);
+  for (const auto& e : est) {
+    const nlohmann::json j = stiff::estimate_json(e, full.A, false);
+    EXPECT_EQ(j["name"], e.name);
+    EXPECT_EQ(j["symmetry"]["floor"].get<double>(), e.symmetry.defect) << e.name;
+    EXPECT_FALSE(j.contains("admissibility")) << e.name;
+    if (e.name == "closed_form") continue;  // isotropic: FCC is cubic
+    EXPECT_LT(j["error"].get<double>(), 1e-10) << e.name;
+  }
+}
+
+// With sliding contacts the set gives what each estimator gives alone on its own system, the
+// floors are the estimators' defects with every contact sticking, and "error" is tensor_error.
+TEST(Theory, EstimateSetWithSlidingMatchesEachEstimator) {
+  const auto net = disordered_with_sliding(0.4, 7);
+  const auto opt = options(true, stiff::ContactMode::sliding);
+  auto sticking = opt;
+  sticking.contacts = stiff::ContactMode::frozen;
+  const stiff::PairSystem S = stiff::build_pair_system(net, opt), S0 = stiff::build_pair_system(net, sticking);
+  ASSERT_GT(S.n_sliding, 0u);
+  const auto set = stiff::theory_estimates(net, opt, stiff::parse_estimate_list("pair,statistical,affine"));
+  ASSERT_EQ(set.size(), 3u);
+  const stiff::TheoryEstimate alone[] = {stiff::pair_relaxation(S, opt), stiff::statistical_estimate(S, opt),
+                                         stiff::affine_estimate(S, opt)};
+  const stiff::TheoryEstimate floor[] = {stiff::pair_relaxation(S0, sticking), stiff::statistical_estimate(S0, sticking),
+                                         stiff::affine_estimate(S0, sticking)};
+  const stiff::StaticSolveResult full = stiff::static_solve(net, opt);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(set[k].name, alone[k].name);
+    EXPECT_EQ(set[k].A, alone[k].A) << set[k].name;
+    EXPECT_EQ(set[k].symmetry.floor, floor[k].symmetry.defect) << set[k].name;
+    EXPECT_NE(set[k].symmetry.floor, set[k].symmetry.defect) << set[k].name;
+    EXPECT_EQ(set[k].admissibility.n_sliding, S.n_sliding);
+    const nlohmann::json j = stiff::estimate_json(set[k], full.A, true);
+    EXPECT_DOUBLE_EQ(j["error"].get<double>(), stiff::tensor_error(set[k].A, full.A));
+    EXPECT_DOUBLE_EQ(j["admissibility"]["inadmissible_fraction"].get<double>(),
+                     set[k].admissibility.inadmissible_fraction);
+    EXPECT_EQ(j["ti_n_constants"].get<int>(), 6) << set[k].name;
+  }
 }
 
 }  // namespace
