@@ -43,6 +43,7 @@ struct PipelineArgs {
   std::string consistent = "auto";         // auto | on | off: the sliding_loading_consistent case
   int accuracy_star = -2;                  // star point of the first seed for the accuracy table (-1: none, -2: auto)
   bool accuracy_probes = true;
+  std::string estimates = "all";           // the theory's estimates beside the main solves
 };
 
 // Default number of seeds per embedded scene: 2, the fewest that give a scatter.
@@ -194,6 +195,7 @@ void run(const PipelineArgs& a) {
   settings.sliding_iterative_tolerance = a.sliding_tolerance;
   settings.consistent = consistent_case(a.consistent, base.count);
   settings.probes = a.probes;
+  settings.estimates = stiff::parse_estimate_list(a.estimates);
   const auto cases = pipeline::case_list(settings);
 
   json run_info = {{"scene_name", base.name},
@@ -216,7 +218,9 @@ void run(const PipelineArgs& a) {
                    {"consistent", {{"mode", a.consistent}, {"runs", settings.consistent},
                                    {"auto_max_particles", consistent_auto_max_particles}}},
                    {"probes", a.probes},
+                   {"estimates", json::array()},
                    {"seeds", json::array()}};
+  for (const auto k : settings.estimates) run_info["estimates"].push_back(stiff::to_string(k));
   run_info["cases"] = json::array();
   for (const auto& c : cases) run_info["cases"].push_back(pipeline::case_json(c));
 
@@ -307,6 +311,7 @@ void run(const PipelineArgs& a) {
   run_info["total_seconds_before_report"] = seconds_since(t_start);
   const json verdicts = pipeline::verdicts(rows, cases, seeds);
   pipeline::write_results_csv((dir / "results.csv").string(), rows);
+  pipeline::write_estimates_csv((dir / "estimates.csv").string(), rows);
   pipeline::write_results_h5((dir / "results.h5").string(), rows, run_info, verdicts);
   write_json(dir / "verdicts.json", verdicts);
   // Written with the other results, so that accuracy.csv always belongs to pipeline.json's run.
@@ -369,6 +374,9 @@ void register_pipeline(CLI::App& app) {
                   "star point, or 0 if the scene has only one; -1: none)")
       ->check(CLI::Range(-1, 1000000));
   cmd->add_flag("!--no-accuracy-probes", a->accuracy_probes, "Leave the DEM probe rows out of the accuracy table");
+  cmd->add_option("--estimates", a->estimates,
+                  "The theory's estimates beside the frozen, sliding loading and unloading solves, comma-separated: "
+                  "affine, pair, statistical, closed_form; all (default) or none (docs/theory.md)");
   cmd->add_flag("--fresh", a->fresh, "Simulate anew into a DIR that holds another scene's run");
   cmd->add_flag("--report-only", a->report_only, "Only rewrite report.md and the figures from DIR's results");
   cmd->add_flag("--no-report", a->no_report, "Stop after results.csv / results.h5 (no Python)");

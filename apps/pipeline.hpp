@@ -10,6 +10,7 @@
 #include "libstiff/solve/accuracy.hpp"
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
+#include "libstiff/theory/estimate_set.hpp"
 
 namespace granstiff::pipeline {
 
@@ -45,6 +46,9 @@ struct CaseSpec {
 std::string case_name(CaseKind kind, double cap_tolerance);
 std::string method_text(const CaseSpec& c);    // "static" | "probe"
 std::string contacts_text(const CaseSpec& c);  // frozen | sliding (static); "mu=1" | "mu=checkpoint" (probes)
+// The theory's estimates are computed beside the static solve of the main cases that take the
+// contact states as assumed (not the active-set iteration, not the cap-tolerance comparison).
+bool estimates_case(const CaseSpec& c);
 // One line saying what the case is, for the report.
 std::string case_description(const CaseSpec& c);
 // Drawn in the report's main figures and tables (not the cap-tolerance comparison).
@@ -66,6 +70,8 @@ struct CaseSettings {
   bool probes = false;
   double probe_strain = 1e-6;
   double probe_tolerance = 1e-7;
+  // The theory's estimates beside each estimates_case solve (none: empty).
+  std::vector<stiff::EstimateKind> estimates = stiff::parse_estimate_list("all");
 };
 
 std::vector<CaseSpec> case_list(const CaseSettings& settings);
@@ -77,9 +83,16 @@ struct AccuracySettings {
 };
 
 // Rows against `frozen`, the frozen solve (prestress terms on) of the checkpoint at `path`: the
-// affine estimate, the direct solve itself, iterative solves, DEM probe sets.
+// affine estimate, the direct solve itself, the pair and statistical estimates and the closed
+// form, iterative solves, DEM probe sets.
 std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const stiff::StaticSolveResult& frozen,
                                                const AccuracySettings& settings);
+
+// One theoretical estimate beside a case's solve: one row of estimates.csv.
+struct EstimateResult {
+  stiff::TheoryEstimate estimate;
+  nlohmann::json report;  // stiff::estimate_json against the case's A
+};
 
 // One row of results.csv.
 struct CaseResult {
@@ -99,6 +112,7 @@ struct CaseResult {
   double residual = 0;
   double seconds = 0;          // wall time of this case
   double t_assembly = 0, t_factorisation = 0, t_solves = 0;  // static: phases (ordering included in factorisation)
+  std::vector<EstimateResult> estimates;  // estimates_case: the theory's estimates of the same network
 };
 
 // All cases of one star point checkpoint; `frozen` (if given) receives the frozen solve with the
@@ -109,12 +123,15 @@ std::vector<CaseResult> run_cases(const std::string& checkpoint_path, std::uint6
 
 // results.csv / results.h5 (tables documented in docs/cli.md "pipeline").
 void write_results_csv(const std::string& path, const std::vector<CaseResult>& rows);
+// estimates.csv: one row per seed x star point x case x estimate (docs/cli.md "pipeline").
+void write_estimates_csv(const std::string& path, const std::vector<CaseResult>& rows);
 void write_results_h5(const std::string& path, const std::vector<CaseResult>& rows, const nlohmann::json& run,
                       const nlohmann::json& verdicts);
 
 // The reference study's claims decided over the K = `seeds` packings (pipeline_verdicts.cpp):
-// major symmetry at mu = 1, and A1133 != A3311 beyond the scatter in sliding loading. The report
-// only formats them (DIR/verdicts.json, and root attribute `verdicts` of results.h5).
+// major symmetry at mu = 1, and A1133 != A3311 beyond the scatter in sliding loading; and per star
+// point whether the theory's estimates agree with the solve (and the DEM probes) qualitatively. The
+// report only formats them (DIR/verdicts.json, and root attribute `verdicts` of results.h5).
 nlohmann::json verdicts(const std::vector<CaseResult>& rows, const std::vector<CaseSpec>& cases, int seeds);
 
 }  // namespace granstiff::pipeline

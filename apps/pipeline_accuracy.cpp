@@ -11,6 +11,7 @@
 #include "libdem/protocol/stages.hpp"
 #include "libstiff/network/network.hpp"
 #include "libstiff/solve/stopwatch.hpp"
+#include "libstiff/theory/estimate_set.hpp"
 
 namespace granstiff::pipeline {
 
@@ -47,6 +48,22 @@ std::vector<stiff::AccuracyRow> accuracy_study(const std::string& path, const st
   const stiff::CheckpointNetwork read = stiff::read_checkpoint_network(path);
   const dem::Checkpoint& cp = read.checkpoint;
   const stiff::ContactNetwork& net = read.network;
+  // The theory's estimates of the same network and contact states (docs/theory.md); each one's
+  // time includes the shared system build.
+  using K = stiff::EstimateKind;
+  for (const auto& e : stiff::theory_estimates(net, frozen.options, {K::pair, K::statistical, K::closed_form})) {
+    const char* what = e.name == "pair"          ? "pair relaxation"
+                       : e.name == "statistical" ? "statistical pair"
+                                                 : "closed form";
+    const char* setting = e.name == "pair"          ? "one 12x12 per contact"
+                          : e.name == "statistical" ? "12 classes of cos(theta)"
+                                                    : "measured fabric moments";
+    char note[160];
+    std::snprintf(note, sizeof note, "%zu pair problems (%zu by pseudo-inverse); defect floor %.1e", e.n_pairs,
+                  e.n_pseudo_inverse, e.symmetry.floor);
+    rows.push_back(stiff::accuracy_row(what, setting, e.seconds, e.A, A_ref,
+                                       e.name == "closed_form" ? "isotropic, elastic: uniform springs" : note));
+  }
   for (double tol : settings.iterative_tolerances) {
     stiff::SolveOptions o = frozen.options;
     o.backend = stiff::Backend::bicgstab;  // whatever K's symmetry, so the rows compare one method

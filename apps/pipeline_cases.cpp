@@ -96,6 +96,10 @@ std::string case_description(const CaseSpec& c) {
   throw std::logic_error("case_description: unknown case kind");
 }
 
+bool estimates_case(const CaseSpec& c) {
+  return c.method == CaseMethod::static_solve && !c.consistent && main_case(c);
+}
+
 bool main_case(const CaseSpec& c) { return c.kind != CaseKind::sliding_loading_tolerance; }
 
 bool tolerance_study_case(const CaseSpec& c) {
@@ -113,6 +117,7 @@ nlohmann::json case_json(const CaseSpec& c) {
           {"mu", c.mu},
           {"description", case_description(c)},
           {"main", main_case(c)},
+          {"estimates", estimates_case(c)},
           {"tolerance_study", tolerance_study_case(c)}};
 }
 
@@ -233,6 +238,17 @@ std::vector<CaseResult> run_cases(const std::string& path, std::uint64_t seed, c
       row.t_assembly = r.timings.assembly;
       row.t_factorisation = r.timings.analyse + r.timings.factorise;
       row.t_solves = r.timings.solve;
+      if (estimates_case(spec)) {
+        const bool sliding_loading = o.contacts == stiff::ContactMode::sliding && o.direction == stiff::Direction::loading;
+        try {
+          for (auto& e : stiff::theory_estimates(net, o, settings.estimates)) {
+            nlohmann::json j = stiff::estimate_json(e, r.A, sliding_loading);
+            row.estimates.push_back({std::move(e), std::move(j)});
+          }
+        } catch (const std::exception& e) {
+          throw std::runtime_error(path + ": theory estimates of " + spec.name + ": " + e.what());
+        }
+      }
     } else {
       dem::Engine engine = dem::engine_from_checkpoint(cp, path, spec.mu);
       dem::ProbeSettings s;

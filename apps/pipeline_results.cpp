@@ -1,5 +1,6 @@
 // results.csv and results.h5 of `granstiff pipeline`: one row per seed x star point x case, the
 // same columns in both (docs/cli.md "pipeline"), and in the HDF5 file every tensor and report.
+#include <cmath>
 #include <functional>
 #include <iomanip>
 #include <sstream>
@@ -67,7 +68,59 @@ std::vector<Column> columns() {
   return c;
 }
 
+// The columns of estimates.csv, from one estimate's report (estimate_json) and its case's row.
+struct EstimateColumn {
+  std::string name;
+  std::function<double(const CaseResult&, const nlohmann::json&)> number;
+};
+
+double value(const nlohmann::json& v) { return v.is_null() ? std::nan("") : v.get<double>(); }
+
+std::vector<EstimateColumn> estimate_columns() {
+  std::vector<EstimateColumn> c;
+  auto num = [&c](std::string name, std::function<double(const CaseResult&, const nlohmann::json&)> f) {
+    c.push_back({std::move(name), std::move(f)});
+  };
+  num("seed", [](const CaseResult& r, const nlohmann::json&) { return static_cast<double>(r.seed); });
+  num("star_index", [](const CaseResult& r, const nlohmann::json&) { return r.star_index; });
+  num("gamma_over_phi0", [](const CaseResult& r, const nlohmann::json&) { return r.gamma_over_phi0; });
+  for (const char* k : {"A1111", "A3333", "A1122", "A1133", "A3311", "A2323", "A1212"})
+    num(k, [k](const CaseResult&, const nlohmann::json& e) { return e["ti_constants"][k].get<double>(); });
+  num("ti_n_constants", [](const CaseResult&, const nlohmann::json& e) { return e["ti_n_constants"].get<double>(); });
+  num("major_symmetry_defect", [](const CaseResult&, const nlohmann::json& e) { return value(e["symmetry"]["defect"]); });
+  num("affine_defect", [](const CaseResult&, const nlohmann::json& e) { return value(e["symmetry"]["affine_defect"]); });
+  num("fluctuation_defect",
+      [](const CaseResult&, const nlohmann::json& e) { return value(e["symmetry"]["fluctuation_defect"]); });
+  num("floor", [](const CaseResult&, const nlohmann::json& e) { return value(e["symmetry"]["floor"]); });
+  num("ti_distance", [](const CaseResult&, const nlohmann::json& e) { return e["ti_distance"].get<double>(); });
+  num("bulk_modulus", [](const CaseResult&, const nlohmann::json& e) { return e["isotropic"]["bulk_modulus"].get<double>(); });
+  num("shear_modulus", [](const CaseResult&, const nlohmann::json& e) { return e["isotropic"]["shear_modulus"].get<double>(); });
+  num("error", [](const CaseResult&, const nlohmann::json& e) { return value(e["error"]); });
+  num("seconds", [](const CaseResult&, const nlohmann::json& e) { return e["seconds"].get<double>(); });
+  num("solve_seconds", [](const CaseResult& r, const nlohmann::json&) { return r.seconds; });
+  num("n_sliding", [](const CaseResult& r, const nlohmann::json&) { return static_cast<double>(r.n_sliding); });
+  num("inadmissible_fraction", [](const CaseResult&, const nlohmann::json& e) {
+    return e.contains("admissibility") ? e["admissibility"]["inadmissible_fraction"].get<double>() : std::nan("");
+  });
+  return c;
+}
+
 }  // namespace
+
+void write_estimates_csv(const std::string& path, const std::vector<CaseResult>& rows) {
+  const auto cols = estimate_columns();
+  std::ostringstream out;
+  out << std::setprecision(10) << "case,estimate";
+  for (const auto& c : cols) out << "," << c.name;
+  out << "\n";
+  for (const auto& r : rows)
+    for (const auto& e : r.estimates) {
+      out << r.spec.name << "," << e.estimate.name;
+      for (const auto& c : cols) out << "," << c.number(r, e.report);
+      out << "\n";
+    }
+  dem::write_text_atomically(path, out.str());
+}
 
 void write_results_csv(const std::string& path, const std::vector<CaseResult>& rows) {
   const auto cols = columns();
@@ -120,6 +173,21 @@ void write_results_h5(const std::string& path, const std::vector<CaseResult>& ro
         for (int k = 0; k < 6; ++k) mv.push_back(m(i, k));
       h5::write_dataset(g, "A_mandel", H5T_NATIVE_DOUBLE, mv.data(), {6, 6}, "Pa");
       h5::write_attr(g, "report", r.report.dump());
+      // The theory's estimates beside it: <case>/estimates/<name>/{A, A_mandel}, attribute report.
+      if (!r.estimates.empty()) {
+        h5::Id g_est = h5::create_group(g, "estimates");
+        for (const auto& e : r.estimates) {
+          h5::Id ge = h5::create_group(g_est, e.estimate.name);
+          const stiff::Tensor4 te = stiff::to_tensor(e.estimate.A);
+          h5::write_dataset(ge, "A", H5T_NATIVE_DOUBLE, te.data(), {3, 3, 3, 3}, "Pa");
+          const stiff::Matrix6 me = stiff::to_mandel(e.estimate.A);
+          std::vector<double> v;
+          for (int i = 0; i < 6; ++i)
+            for (int k = 0; k < 6; ++k) v.push_back(me(i, k));
+          h5::write_dataset(ge, "A_mandel", H5T_NATIVE_DOUBLE, v.data(), {6, 6}, "Pa");
+          h5::write_attr(ge, "report", e.report.dump());
+        }
+      }
     }
     if (!file.close()) throw h5::Error("cannot close " + tmp);
   });

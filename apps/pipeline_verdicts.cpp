@@ -6,7 +6,9 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <cstdio>
 #include <set>
+#include <string>
 
 #include "apps/pipeline.hpp"
 
@@ -173,6 +175,132 @@ json loading_claim(const Rows& rows, CaseKind kind, int seeds, const std::vector
           {"largest", largest}};
 }
 
+// One source of A at one star point of one case (the solve, an estimate, the DEM probes), over the packings.
+struct Source {
+  std::string name;
+  std::vector<double> d, rel, defect, affine, fluctuation, floor, seconds, error;
+};
+
+double mean(const std::vector<double>& v) { return stats(v).mean; }
+
+// Six constants when A1133 and A3311 differ, or A lacks major symmetry, by the threshold of the
+// mu = 1 claim; five otherwise.
+int n_constants(const Source& s) {
+  return mean(s.defect) < major_symmetry_threshold && std::abs(mean(s.rel)) < major_symmetry_threshold ? 5 : 6;
+}
+int sign_of(double x) { return x > 0 ? 1 : x < 0 ? -1 : 0; }
+
+// Qualitative agreement, as the study claims it: the same number of constants and, with six, the
+// same sign of A1133 - A3311.
+bool agree(const Source& a, const Source& b) {
+  const int n = n_constants(a);
+  return n == n_constants(b) && (n == 5 || sign_of(mean(a.d)) == sign_of(mean(b.d)));
+}
+
+std::string format(const char* fmt, double a, double b = 0, double c = 0, double d = 0) {
+  char buf[200];
+  std::snprintf(buf, sizeof buf, fmt, a, b, c, d);
+  return buf;
+}
+
+Source solve_source(const std::string& name, const std::vector<const CaseResult*>& g) {
+  Source s;
+  s.name = name;
+  for (const auto* r : g) {
+    s.d.push_back(a1133(*r) - a3311(*r));
+    s.rel.push_back((a1133(*r) - a3311(*r)) / a1133(*r));
+    s.defect.push_back(defect(*r));
+    s.seconds.push_back(r->seconds);
+  }
+  return s;
+}
+
+// Whether the theory's estimates agree with the solve (and the DEM probes, where they ran) at each
+// star point of `kind`: sign and size of A1133 - A3311, five or six constants, and which part of
+// each estimate (affine or fluctuation) carries its major-symmetry defect, against its floor.
+json theory_claim(const Rows& rows, CaseKind kind, CaseKind probes, const std::vector<int>& stars,
+                  const std::map<int, double>& gphi) {
+  json table = json::array();
+  std::map<std::string, std::pair<int, int>> agreement;  // estimate -> (agreeing stars, stars)
+  for (int s : stars) {
+    const auto g = rows.of(kind, s);
+    if (g.empty() || g.front()->estimates.empty()) continue;
+    const Source full = solve_source("full", g);
+    std::vector<Source> est;
+    for (std::size_t k = 0; k < g.front()->estimates.size(); ++k) {
+      Source e;
+      e.name = g.front()->estimates[k].estimate.name;
+      for (const auto* r : g) {
+        if (k >= r->estimates.size()) continue;
+        const json& j = r->estimates[k].report;
+        const double A13 = j["ti_constants"]["A1133"].get<double>(), A31 = j["ti_constants"]["A3311"].get<double>();
+        const auto& sym = r->estimates[k].estimate.symmetry;
+        e.d.push_back(A13 - A31);
+        e.rel.push_back((A13 - A31) / A13);
+        e.defect.push_back(sym.defect);
+        e.affine.push_back(sym.affine_defect);
+        e.fluctuation.push_back(sym.fluctuation_defect);
+        e.floor.push_back(sym.floor);
+        e.seconds.push_back(r->estimates[k].estimate.seconds);
+        e.error.push_back(j["error"].is_null() ? nan : j["error"].get<double>());
+      }
+      est.push_back(std::move(e));
+    }
+    const auto probe_rows = rows.of(probes, s);
+    const bool with_probes = !probe_rows.empty();
+    const Source dem = with_probes ? solve_source("probes", probe_rows) : Source{};
+
+    auto source_json = [&](const Source& x) {
+      json j = {{"source", x.name},
+                {"d_mean", mean(x.d)},
+                {"d_over_A1133", mean(x.rel)},
+                {"defect_mean", mean(x.defect)},
+                {"n_constants", n_constants(x)},
+                {"sign", sign_of(mean(x.d))}};
+      if (!x.affine.empty())
+        j.update({{"affine_defect_mean", mean(x.affine)},
+                  {"fluctuation_defect_mean", mean(x.fluctuation)},
+                  {"floor_mean", mean(x.floor)},
+                  {"carrier", mean(x.affine) >= mean(x.fluctuation) ? "affine" : "fluctuation"},
+                  {"d_over_full", mean(full.d) != 0 ? mean(x.d) / mean(full.d) : nan},
+                  {"error_mean", mean(x.error)},
+                  {"seconds_mean", mean(x.seconds)},
+                  {"agrees_with_solve", agree(x, full)},
+                  {"agrees_with_probes", with_probes ? json(agree(x, dem)) : json(nullptr)}});
+      return j;
+    };
+    json sources = json::array({source_json(full)});
+    if (with_probes) sources.push_back(source_json(dem));
+    std::string text = "solve " + format("%+.1f %%", 100 * mean(full.rel)) + ", " +
+                       std::to_string(n_constants(full)) + " constants";
+    if (with_probes)
+      text += "; DEM probes " + format("%+.1f %%", 100 * mean(dem.rel)) + ", " + std::to_string(n_constants(dem)) +
+              " constants";
+    for (const Source& e : est) {
+      sources.push_back(source_json(e));
+      const bool ok = agree(e, full);
+      auto& [n_ok, n] = agreement[e.name];
+      n_ok += ok, ++n;
+      text += "; " + e.name + " " + format("%+.1f %%", 100 * mean(e.rel)) + ", " + std::to_string(n_constants(e)) +
+              " constants, " + (ok ? "agrees" : "does NOT agree") + (with_probes ? (agree(e, dem) ? " (and with the probes)" : " (not with the probes)") : "");
+      if (e.name != "closed_form")
+        text += format(" (defect %.1e over a floor of %.1e; affine part %.1e, fluctuation part %.1e: carried by the ",
+                       mean(e.defect), mean(e.floor), mean(e.affine), mean(e.fluctuation)) +
+                (mean(e.affine) >= mean(e.fluctuation) ? "affine part)" : "fluctuation part)");
+    }
+    table.push_back({{"star", s}, {"gamma_over_phi0", gphi.at(s)}, {"sources", sources}, {"text", text}});
+  }
+  json agree_json = json::object();
+  for (const auto& [name, c] : agreement) agree_json[name] = {{"n_agree", c.first}, {"n_stars", c.second}};
+  return {{"case", case_name(kind, 0)},
+          {"probes_case", case_name(probes, 0)},
+          {"rule", "(A1133 - A3311)/A1133 per packing, mean over the packings (TI constants of each tensor); six "
+                   "constants when it or the major-symmetry defect reaches the mu = 1 threshold, else five; an "
+                   "estimate agrees qualitatively when it has as many constants and, with six, the same sign"},
+          {"stars", table},
+          {"agreement", agree_json}};
+}
+
 }  // namespace
 
 nlohmann::json verdicts(const std::vector<CaseResult>& all, const std::vector<CaseSpec>& cases, int seeds) {
@@ -195,7 +323,9 @@ nlohmann::json verdicts(const std::vector<CaseResult>& all, const std::vector<Ca
           {"statistics", "mean and sample SD (ddof = 1) over the packings; SE = SD/sqrt(K); t = mean(d)/SE(d) "
                          "against Student's two-sided 95% quantile for K - 1 degrees of freedom"},
           {"major_symmetry", major_symmetry(rows, stars, gphi)},
-          {"loading", loading}};
+          {"loading", loading},
+          {"theory", json::array({theory_claim(rows, CaseKind::frozen, CaseKind::probe_mu1_loading, stars, gphi),
+                                  theory_claim(rows, CaseKind::sliding_loading, CaseKind::probe_loading, stars, gphi)})}};
 }
 
 }  // namespace granstiff::pipeline

@@ -2,7 +2,8 @@
 """The report of a `granstiff pipeline` run (called by the pipeline as granstiff_pipeline_report.py DIR).
 
 Reads DIR/pipeline.json (setup, the cases, timings), DIR/results.csv (one row per seed x star point x
-case) and DIR/verdicts.json (the claims as the pipeline decided them: this script only formats them), draws the figures into DIR/figures/ (the path figures by granstiff_plot_run.py of the first seed) and
+case), DIR/estimates.csv (the theory's estimates beside the solves: one row per seed x star point x case x
+estimate) and DIR/verdicts.json (the claims as the pipeline decided them: this script only formats them), draws the figures into DIR/figures/ (the path figures by granstiff_plot_run.py of the first seed) and
 writes DIR/report.md. Statistics across seeds: mean and sample standard deviation (ddof = 1) of each
 quantity over the K packings; the standard error of a mean is SD / sqrt(K).
 """
@@ -43,7 +44,7 @@ def fail(msg):
     sys.exit(1)
 
 
-def read_rows(path):
+def read_rows(path, text=("case", "method", "contacts", "direction")):
     try:
         with open(path, newline="") as f:
             rows = list(csv.DictReader(f))
@@ -51,7 +52,7 @@ def read_rows(path):
         fail(f"{path}: {e}")
     for r in rows:
         for k, v in r.items():
-            if k not in ("case", "method", "contacts", "direction"):
+            if k not in text:
                 r[k] = float(v)
     return rows
 
@@ -398,6 +399,118 @@ def accuracy_lines(out_dir, run, fig_dir):
     return lines + ["", "![accuracy against time](figures/accuracy.png)", ""]
 
 
+# The theory's estimates (docs/theory.md), in the order and colours of the report; the full solve in black.
+ESTIMATES = ["affine", "pair", "statistical", "closed_form"]
+SOURCE_STYLE = {"full solve": dict(color="k", marker="o"), "affine": dict(color="C0", marker="v"),
+                "pair": dict(color="C1", marker="^"), "statistical": dict(color="C2", marker="D"),
+                "closed_form": dict(color="C4", marker="x"), "DEM probes": dict(color="C3", marker="*")}
+# The cases whose A1133 and A3311 the theory figure draws, with the DEM probes of the same friction.
+THEORY_PANELS = [("frozen", "probe_mu1_loading", "μ = 1 (frozen)"), ("sliding_loading", "probe_loading", None)]
+
+
+def theory_series(rows, est, case, probes, stars, gphi):
+    """(source, rows of it at each star) for the full solve, each estimate and the DEM probes of `case`."""
+    out = [("full solve", {s: group(rows, case, s) for s in stars})]
+    for name in ESTIMATES:
+        g = {s: [r for r in est if r["case"] == case and r["estimate"] == name and int(r["star_index"]) == s]
+             for s in stars}
+        if any(g.values()):
+            out.append((name, g))
+    g = {s: group(rows, probes, s) for s in stars}
+    if any(g.values()):
+        out.append(("DEM probes", g))
+    return out
+
+
+def plot_theory(rows, est, run, stars, gphi, path):
+    """A1133 and A3311 against γ/Φ0, one series per estimate beside the full solve (and the DEM probes)."""
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), sharex=True)
+    for col, (case, probes, title) in enumerate(THEORY_PANELS):
+        title = title or f"μ = {run['friction']:g}, loading (`sliding_loading`)"
+        for source, g in theory_series(rows, est, case, probes, stars, gphi):
+            st = SOURCE_STYLE[source]
+            x = [gphi[s] for s in stars if g[s]]
+            for name, ls in (("A1133", "-"), ("A3311", "--")):
+                y = [stats([r[name] for r in g[s]])[0] / 1e9 for s in stars if g[s]]
+                axes[0, col].plot(x, y, ls=ls if source != "DEM probes" else "none", marker=st["marker"],
+                                  color=st["color"], ms=6 if name == "A1133" else 5,
+                                  mfc=st["color"] if name == "A1133" else "none",
+                                  label=f"{source}: {name}")
+            d = [stats([(r["A1133"] - r["A3311"]) / r["A1133"] for r in g[s]])[0] for s in stars if g[s]]
+            axes[1, col].plot(x, d, ls="-" if source != "DEM probes" else "none", marker=st["marker"],
+                              color=st["color"], ms=6, label=source)
+        axes[0, col].set_title(f"{title}: A1133 (filled, solid), A3311 (open, dashed)", fontsize=10)
+        axes[1, col].set_title(f"{title}: (A1133 − A3311)/A1133", fontsize=10)
+        axes[0, col].set_ylabel("GPa")
+        axes[1, col].axhline(0, color="k", lw=0.8)
+        axes[1, col].set_xlabel("γ/Φ0")
+    for ax in axes.flat:
+        ax.set_xscale("symlog", linthresh=0.05)
+        ax.grid(alpha=0.3)
+        ax.tick_params(labelsize=9)
+    handles, labels = axes[1, 1].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9)
+    fig.suptitle("The theory's estimates beside the full solve (means over the seeds)")
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def theory_lines(rows, est, run, verdicts, stars, gphi, fig_dir):
+    """The theory section: the verdicts per star point, the constants by source, the figure."""
+    if not est:
+        return ["Not computed in this run (no `estimates.csv`: a run from before the estimates, or `--estimates none`).",
+                ""]
+    plot_theory(rows, est, run, stars, gphi, os.path.join(fig_dir, "theory_a1133_a3311.png"))
+    L = ["The study compares its DEM with a theory in which a pair of contacting particles deforms in force and "
+         "moment balance while its other neighbours follow the mean strain. Beside every solve the pipeline "
+         "computes that theory's estimates from the same network (docs/theory.md, a reconstruction): `affine` "
+         "(nothing relaxes), `pair` (each contact's two particles relax, the network pair relaxation), "
+         "`statistical` (the same with each particle's environment replaced by the mean over contacts of like "
+         "orientation), `closed_form` (its isotropic, elastic closed form with the measured fabric: no "
+         "A1133/A3311 split by construction). An estimate agrees qualitatively with the solve when it needs as many "
+         "transversely isotropic constants (five or six) and, with six, gives A1133 − A3311 the same sign. Its "
+         "major-symmetry defect is split into the part of its affine tangent alone (anisotropy of the organised "
+         "slip) and the part of the relaxation (non-affine motion), and read against its floor, the same "
+         "estimator's defect with every contact sticking.", ""]
+    if verdicts is not None:
+        for claim in verdicts.get("theory", []):
+            if not claim["stars"]:
+                continue
+            L += [f"### `{claim['case']}`: theory against the solve" +
+                  (" and the DEM probes" if any(len(x["sources"]) > 1 and x["sources"][1]["source"] == "probes"
+                                               for x in claim["stars"]) else ""), ""]
+            agree = claim["agreement"]
+            L.append("Agreement (star points): " + ", ".join(
+                f"{n} {agree[n]['n_agree']}/{agree[n]['n_stars']}" for n in ESTIMATES if n in agree) + ".")
+            L += ["", "| star | γ/Φ0 | (A1133 − A3311)/A1133, constants, agreement, where the defect comes from |",
+                  "| --- | --- | --- |"]
+            for x in claim["stars"]:
+                L.append(f"| {x['star']} | {x['gamma_over_phi0']:.3g} | {x['text']} |")
+            L.append("")
+    L += ["Constants by source (mean ± SD over the packings, GPa); error = ‖A_est − A‖/‖A‖ against the case's "
+          "solve; seconds include the shared system build:", "",
+          "| star | γ/Φ0 | case | source | A1111 | A3333 | A1133 | A3311 | A2323 | n const | defect | affine part | "
+          "fluct. part | floor | error | seconds | inadmissible |", "| " + " | ".join(["---"] * 17) + " |"]
+    cases = [c["name"] for c in run["cases"] if c.get("estimates")]
+    for s in stars:
+        for case in cases:
+            for source, g in theory_series(rows, est, case, "", [s], gphi):
+                g = g[s]
+                if not g or source == "DEM probes":
+                    continue
+                cells = [gpa(*stats([r[c] for r in g])[:2]) for c in ("A1111", "A3333", "A1133", "A3311", "A2323")]
+                m = lambda k: stats([r[k] for r in g])[0] if k in g[0] else float("nan")  # noqa: E731
+                seconds = m("seconds") if source != "full solve" else m("wall_time")
+                inadm = m("inadmissible_fraction")
+                L.append(f"| {s} | {gphi[s]:.3g} | {case} | {source} | " + " | ".join(cells) +
+                         f" | {int(round(m('ti_n_constants')))} | {sci(m('major_symmetry_defect'))} | "
+                         f"{sci(m('affine_defect'))} | {sci(m('fluctuation_defect'))} | {sci(m('floor'))} | "
+                         f"{sci(m('error'))} | {seconds:.3f} | {'–' if math.isnan(inadm) else f'{inadm:.3f}'} |")
+    L += ["", "![theory beside the solve](figures/theory_a1133_a3311.png)", ""]
+    return L
+
+
 def consistent_text(run):
     c = run.get("consistent")
     if not c:
@@ -445,6 +558,8 @@ def main():
     rows = read_rows(os.path.join(out_dir, "results.csv"))
     if not rows:
         fail(f"{out_dir}/results.csv has no rows")
+    est_path = os.path.join(out_dir, "estimates.csv")
+    est = read_rows(est_path, text=("case", "estimate")) if os.path.exists(est_path) else None
     fig_dir = os.path.join(out_dir, "figures")
     os.makedirs(fig_dir, exist_ok=True)
     verdicts = None
@@ -493,6 +608,8 @@ def main():
     L.append("")
     L += ["## The reference study's claims, checked", ""]
     L += claim_sections(verdicts, run)
+    L += ["## The theory beside the solve", ""]
+    L += theory_lines(rows, est, run, verdicts, stars, gphi, fig_dir)
     L += ["## The triaxial path (first seed)", ""]
     if path_figs:
         L += [f"![{n}](figures/{n})" for n in path_figs] + [""]
@@ -533,6 +650,8 @@ def main():
           "- `results.h5`: the same table in `/table/<column>`, every tensor in "
           "`/seed-<s>/star-<k>/<case>/{A, A_mandel}` with the full solve report as attribute `report`, and the "
           "run's setup as root attribute `run`, the verdicts as root attribute `verdicts`.",
+          "- `estimates.csv`: the theory's estimates, one row per seed × star point × case × estimate (columns in "
+          "docs/cli.md \"pipeline\"); their tensors in `results.h5` under `/seed-<s>/star-<k>/<case>/estimates/<name>`.",
           "- `verdicts.json`: the claims above as the pipeline decided them (statistics, t-tests, verdicts).",
           "- `seed-<s>/`: the simulation of each packing (checkpoints star-<k>.h5, history.h5, scene.toml).",
           "- `figures/`: the PNG files above.", ""]

@@ -110,5 +110,5 @@ set_tests_properties(cli_probe_unload_first_json PROPERTIES FIXTURES_REQUIRED cl
 # beside the solve, their errors recomputed from the JSON's tensors.
 add_test(NAME cli_solve_estimates
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_solve_estimates.py
-                 $<TARGET_FILE:granstiff> ${tiny_triaxial_out}/star-1.h5)
+                 $<TARGET_FILE:granstiff> ${tiny_triaxial_out}/star-2.h5)
 set_tests_properties(cli_solve_estimates PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial)

@@ -5,6 +5,9 @@ usage: check_pipeline.py GRANSTIFF TINY_TRIAXIAL_SCENE OTHER_SCENE SCRATCH_DIR
 - two seeds: results.csv has 2 x 3 x (cases) rows and the documented columns; results.h5 holds the same
   table and every tensor; report.md names every star point and states the two claims (loading: for the
   contacts at the cap kept sliding and, as --consistent auto runs it at this size, with the active set iterated);
+- the theory's estimates beside the frozen, sliding loading and unloading solves (estimates.csv, results.h5,
+  the accuracy table's pair and statistical rows), their errors against the solve recomputed from the tensors,
+  and the per-star-point verdicts on theory against solve consistent with the numbers they state;
 - a second run reuses the checkpoints (log line; the star checkpoints are not rewritten);
 - bad input (missing scene, scene without a triaxial stage, --out a file, DIR of another scene) is a
   one-line error and a non-zero exit.
@@ -17,6 +20,7 @@ import subprocess
 import sys
 
 import h5py
+import numpy as np
 
 exe, scene, other_scene, scratch = sys.argv[1:5]
 out = os.path.join(scratch, "pipeline-tiny")
@@ -115,11 +119,79 @@ for fig in ["constants.png", "a1133_a3311.png", "symmetry_defect.png", "cap_tole
             "accuracy.png"]:
     assert os.path.getsize(os.path.join(out, "figures", fig)) > 1000, fig
 
+# The theory's estimates beside the solves that take the contact states as assumed.
+est_cases = ["frozen", "frozen_geometric_off", "sliding_loading", "sliding_unloading"]
+estimates = ["affine", "pair", "statistical", "closed_form"]
+with open(os.path.join(out, "estimates.csv"), newline="") as f:
+    est = list(csv.DictReader(f))
+assert len(est) == len(seeds) * stars * len(est_cases) * len(estimates), len(est)
+assert {(r["case"], r["estimate"]) for r in est} == {(c, e) for c in est_cases for e in estimates}
+for col in ["seed", "star_index", "gamma_over_phi0", "A1133", "A3311", "A3333", "ti_n_constants",
+            "major_symmetry_defect", "affine_defect", "fluctuation_defect", "floor", "error", "seconds",
+            "inadmissible_fraction"]:
+    assert col in est[0], (col, list(est[0]))
+with h5py.File(os.path.join(out, "results.h5"), "r") as h:
+    for r in est:
+        g = h[f"seed-{int(float(r['seed']))}/star-{int(float(r['star_index']))}/{r['case']}"]
+        A, Ae = g["A"][()], g[f"estimates/{r['estimate']}/A"][()]
+        error = np.linalg.norm(Ae - A) / np.linalg.norm(A)
+        assert abs(float(r["error"]) - error) <= 1e-8 * error, (r["case"], r["estimate"], r["error"], error)
+        rep = json.loads(g[f"estimates/{r['estimate']}"].attrs["report"])
+        assert rep["name"] == r["estimate"] and abs(rep["ti_constants"]["A1133"] - float(r["A1133"])) <= \
+            1e-9 * abs(rep["ti_constants"]["A1133"]), (rep["ti_constants"], r["A1133"])
+        if r["estimate"] == "affine":  # the solve's own affine tensor
+            A_aff = np.array(json.loads(g.attrs["report"])["A_affine"])
+            assert np.allclose(Ae, A_aff, rtol=0, atol=1e-12 * np.abs(A_aff).max()), r
+        sliding = r["case"] == "sliding_loading" and float(r["n_sliding"]) > 0
+        loading = r["case"] == "sliding_loading"
+        assert (r["inadmissible_fraction"] != "nan") == (loading and r["estimate"] != "closed_form"), r
+        assert 0 < float(r["error"]) < 1 and float(r["seconds"]) > 0, r
+        floor, defect = float(r["floor"]), float(r["major_symmetry_defect"])
+        assert np.isfinite(floor) and (sliding or floor == defect), r
+# The theory against the solve, decided per star point in verdicts.json and stated in the report.
+theory = verdicts["theory"]
+assert [c["case"] for c in theory] == ["frozen", "sliding_loading"], [c["case"] for c in theory]
+for claim in theory:
+    assert [x["star"] for x in claim["stars"]] == list(range(stars)), claim
+    counts = {}
+    for x in claim["stars"]:
+        src = {y["source"]: y for y in x["sources"]}
+        assert set(src) == {"full", *estimates}, set(src)
+        full = src["full"]
+        g = [r for r in rows if r["case"] == claim["case"] and int(float(r["star_index"])) == x["star"]]
+        d = np.mean([(float(r["A1133"]) - float(r["A3311"])) / float(r["A1133"]) for r in g])
+        assert abs(full["d_over_A1133"] - d) <= 1e-7, (full, d)  # results.csv: 10 digits
+        for name in estimates:
+            y = src[name]
+            e = [r for r in est if r["case"] == claim["case"] and r["estimate"] == name
+                 and int(float(r["star_index"])) == x["star"]]
+            d = np.mean([(float(r["A1133"]) - float(r["A3311"])) / float(r["A1133"]) for r in e])
+            assert abs(y["d_over_A1133"] - d) <= 1e-7, (name, y, d)
+            five = y["defect_mean"] < 1e-2 and abs(y["d_over_A1133"]) < 1e-2
+            assert y["n_constants"] == (5 if five else 6), y
+            agrees = y["n_constants"] == full["n_constants"] and (y["n_constants"] == 5 or y["sign"] == full["sign"])
+            assert y["agrees_with_solve"] == agrees, (name, y, full)
+            assert y["carrier"] == ("affine" if y["affine_defect_mean"] >= y["fluctuation_defect_mean"]
+                                    else "fluctuation"), y
+            counts.setdefault(name, [0, 0])
+            counts[name][0] += agrees
+            counts[name][1] += 1
+            assert f"{name} {100 * y['d_over_A1133']:+.1f} %" in x["text"], (name, x["text"])
+        assert f"| {x['text']} |" in report, x["text"]
+    assert {n: [a["n_agree"], a["n_stars"]] for n, a in claim["agreement"].items()} == counts, claim["agreement"]
+assert "## The theory beside the solve" in report and "figures/theory_a1133_a3311.png" in report
+assert os.path.getsize(os.path.join(out, "figures", "theory_a1133_a3311.png")) > 1000
+# The accuracy table's theory rows: the pair estimate relaxes (closer than affine), all cost seconds.
+theory_rows = {r["method"]: r for r in acc if r["method"] in ("pair relaxation", "statistical pair", "closed form")}
+assert set(theory_rows) == {"pair relaxation", "statistical pair", "closed form"}, methods
+for r in theory_rows.values():
+    assert 0 < float(r["error"]) < err[("affine (Voigt)", "no solve")] and float(r["seconds"]) > 0, r
+
 # Reuse: the second run does not simulate, and leaves the star checkpoints as they were.
 star = os.path.join(out, "seed-5", "star-2.h5")
 mtime = os.stat(star).st_mtime_ns
 p = run(scene, "--out", out, "--seeds", "2", "--threads", "1", "--compare-tolerances", "0", "--consistent", "off",
-        "--accuracy-star", "-1")
+        "--accuracy-star", "-1", "--estimates", "none")
 assert p.stdout.count("reusing the checkpoints") == 2 and ": simulating" not in p.stdout, p.stdout
 assert os.stat(star).st_mtime_ns == mtime
 with open(os.path.join(out, "results.csv"), newline="") as f:
@@ -129,6 +201,12 @@ assert "`--consistent off`" in report
 # No accuracy table: no stale accuracy.csv beside this run's pipeline.json, and the report says so.
 assert not os.path.exists(os.path.join(out, "accuracy.csv"))
 assert "Not measured in this run" in report and "figures/accuracy.png" not in report
+# No estimates asked for: none written, and the report says so.
+with open(os.path.join(out, "estimates.csv"), newline="") as f:
+    assert list(csv.DictReader(f)) == []
+assert "Not computed in this run" in report
+with open(os.path.join(out, "verdicts.json")) as f:
+    assert all(c["stars"] == [] for c in json.load(f)["theory"])
 
 # A run directory from before the consistent case and the accuracy table existed: its sliding_loading
 # iterated the active set, and --report-only labels it so.
