@@ -3,12 +3,13 @@
 // measured in the same run, each estimate's error ||A - A_full|| / ||A_full||, its symmetry
 // diagnostics, and the speed-up of pair + statistical over the solve. Usage:
 //   bench_theory_estimates CHECKPOINT [--contacts frozen|sliding] [--direction loading|unloading]
-//                          [--geometric on|off] [--repeats R] [--cap-tolerance T]
+//                          [--geometric on|off] [--repeats R] [--cap-tolerance T] [--no-solve]
 // The estimates share one system build (as a caller asking for several does); each row's time is
 // the build plus the estimate. Wall clock and process CPU time are both printed: on a shared
 // machine the wall clock also counts other processes' turns.
 // Defaults: sliding loading with prestress terms (the pipeline's question), R = 5, the
 // checkpoint's own sliding flags (T = 0; T > 0 marks every contact within T of the cap as well).
+// --no-solve times the estimates only (errors against the solve are then not printed): for profiling.
 #include <algorithm>
 #include <ctime>
 #include <cstdio>
@@ -59,6 +60,7 @@ int main(int argc, char** argv) {
   opt.contacts = stiff::ContactMode::sliding;
   int repeats = 5;
   double cap_tolerance = 0;
+  bool solve = true;
   try {
     for (int k = 1; k < argc; ++k) {
       const std::string a = argv[k];
@@ -74,6 +76,7 @@ int main(int argc, char** argv) {
         opt.geometric = v == "on";
       } else if (a == "--repeats") repeats = std::max(1, std::stoi(next()));
       else if (a == "--cap-tolerance") cap_tolerance = std::stod(next());
+      else if (a == "--no-solve") solve = false;
       else if (!a.empty() && a[0] != '-' && checkpoint.empty()) checkpoint = a;
       else throw std::invalid_argument("unknown argument '" + a + "'");
     }
@@ -91,10 +94,13 @@ int main(int argc, char** argv) {
               opt.geometric ? "on" : "off");
 
   const double cpu_full0 = process_cpu_seconds();
-  const stiff::StaticSolveResult full = stiff::static_solve(net, opt);
+  stiff::StaticSolveResult full;
+  if (solve) {
+    full = stiff::static_solve(net, opt);
+    std::printf("direct solve: %s, %.3f s (%.3f s CPU), %zu sliding\n", full.solver.backend.c_str(),
+                full.timings.total, process_cpu_seconds() - cpu_full0, full.n_sliding);
+  }
   const double cpu_full = process_cpu_seconds() - cpu_full0;
-  std::printf("direct solve: %s, %.3f s (%.3f s CPU), %zu sliding\n", full.solver.backend.c_str(), full.timings.total,
-              cpu_full, full.n_sliding);
 
   // One system per run (backbone, contact states, elements, per-particle sums), shared by the
   // estimates as a caller asking for several pays it; each row's time is the build plus its own.
@@ -103,24 +109,38 @@ int main(int argc, char** argv) {
   stiff::ClosedFormEstimate cf;
   stiff::StatisticalOptions iso;
   iso.isotropic = true;
+  std::vector<double> cpu_build, cpu_pair, cpu_stat;
   for (int r = 0; r < repeats; ++r) {
     const double c0 = process_cpu_seconds();
     auto t0 = stiff::Clock::now();
     const stiff::PairSystem S = stiff::build_pair_system(net, opt);
     t_build.push_back(stiff::seconds_since(t0));
+    const double c1 = process_cpu_seconds();
     t0 = stiff::Clock::now();
     pair = stiff::pair_relaxation(S, opt);
     t_pair.push_back(stiff::seconds_since(t0));
+    const double c2 = process_cpu_seconds();
     t0 = stiff::Clock::now();
     stat = stiff::statistical_estimate(S, opt);
     t_stat.push_back(stiff::seconds_since(t0));
-    cpu_all.push_back(process_cpu_seconds() - c0);
+    const double c3 = process_cpu_seconds();
+    cpu_all.push_back(c3 - c0);
+    cpu_build.push_back(c1 - c0), cpu_pair.push_back(c2 - c1), cpu_stat.push_back(c3 - c2);
     t0 = stiff::Clock::now();
     stat_iso = stiff::statistical_estimate(S, opt, iso);
     t_iso.push_back(stiff::seconds_since(t0));
     t0 = stiff::Clock::now();
     cf = stiff::closed_form_estimate(S);
     t_cf.push_back(stiff::seconds_since(t0));
+  }
+  if (!solve) {
+    std::printf("system build %.4f s, pair %.4f s, statistical %.4f s, isotropic %.4f s, closed form %.4f s "
+                "(medians of %d)\n", median(t_build), median(t_pair), median(t_stat), median(t_iso), median(t_cf), repeats);
+    std::printf("CPU: system build %.4f s, pair %.4f s, statistical %.4f s\n", median(cpu_build), median(cpu_pair),
+                median(cpu_stat));
+    std::printf("pair + statistical: %.4f s wall, %.4f s CPU (medians of %d)\n",
+                median(t_build) + median(t_pair) + median(t_stat), median(cpu_all), repeats);
+    return 0;
   }
   // The floors (every contact sticking), outside the timings.
   stiff::SolveOptions sticking = opt;
@@ -145,6 +165,8 @@ int main(int argc, char** argv) {
   const double both = build + median(t_pair) + median(t_stat), both_cpu = median(cpu_all);
   std::printf("\nsystem build %.4f s, pair %.4f s, statistical %.4f s (medians of %d)\n", build, median(t_pair),
               median(t_stat), repeats);
+  std::printf("CPU: system build %.4f s, pair %.4f s, statistical %.4f s\n", median(cpu_build), median(cpu_pair),
+              median(cpu_stat));
   std::printf("pair + statistical: %.4f s; direct solve %.3f s: %.1fx faster (wall clock)\n", both,
               full.timings.total, full.timings.total / both);
   std::printf("pair + statistical: %.4f s CPU; direct solve %.3f s CPU: %.1fx less CPU time\n", both_cpu, cpu_full,

@@ -39,11 +39,13 @@ Mat3 about_e3(double angle) {
 
 Mat3 contact_frame(const Vec3& m) {
   const double ct = std::clamp(m.z(), -1.0, 1.0), st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
-  const double phi = std::atan2(m.y(), m.x());
+  // cos and sin of the azimuth without atan2 (phi = 0 on the axis, as atan2(0, 0) gives).
+  const double rho = std::hypot(m.x(), m.y());
+  const double cp = rho > 0 ? m.x() / rho : 1.0, sp = rho > 0 ? m.y() / rho : 0.0;
   Mat3 F;
-  F.row(0) = Vec3(ct * std::cos(phi), ct * std::sin(phi), -st);
-  F.row(1) = Vec3(-std::sin(phi), std::cos(phi), 0.0);
-  F.row(2) = Vec3(st * std::cos(phi), st * std::sin(phi), ct);
+  F.row(0) = Vec3(ct * cp, ct * sp, -st);
+  F.row(1) = Vec3(-sp, cp, 0.0);
+  F.row(2) = Vec3(st * cp, st * sp, ct);
   return F;
 }
 
@@ -80,7 +82,7 @@ MeanFieldPair solve_mean_field_pair(const Environment& A, const Environment& B, 
   P.load.block<6, 6>(6, 0) += B.G;
   MeanFieldPair out;
   out.solution = solve_pair(P, rotations, false);
-  out.A = partner.stress_strain + partner.stress_dofs * out.solution.q;
+  out.A = partner.stress_strain + partner.stress_dofs.lazyProduct(out.solution.q);  // small: no GEMM
   return out;
 }
 
@@ -140,51 +142,52 @@ TheoryEstimate statistical_estimate(const PairSystem& S, const SolveOptions& opt
     partner[0] = K;
   }
 
-  std::vector<Matrix6> contribution(nc, Matrix6::Zero()), affine(nc, Matrix6::Zero());
+  // Contributions summed per fixed block of contacts (as the class sums), then the blocks in order.
+  std::vector<Matrix6> contribution(n_blocks, Matrix6::Zero()), affine(n_blocks, Matrix6::Zero());
   std::vector<unsigned> stop(nc, 0);
   std::vector<std::uint8_t> pseudo(nc, 0);
   const double V = net.volume();
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::int64_t c = 0; c < static_cast<std::int64_t>(nc); ++c) {
-    if (!active[c]) continue;
-    PairSolution sol;
-    if (!is_pair(c)) {  // a particle touching its own image has no partner class: its network pair problem
-      sol = solve_pair(network_pair_problem(S, c), S.rotations, true);
-      contribution[c] = S.element[c].stress_strain + S.element[c].stress_dofs * sol.q;
-      affine[c] = S.element[c].stress_strain;
-    } else {
-      const Vec3& n = net.normal[c];
-      const Mat3 FA = contact_frame(n), FB = contact_frame(-n);
-      const int kA = so.isotropic ? 0 : class_of(n.z(), bins), kB = so.isotropic ? 0 : class_of(-n.z(), bins);
-      PairElement e = S.element[c];
-      if (so.partner == PartnerStiffness::class_mean) {
-        // The material part of the contact's element takes its class's mean tangent; prestress terms stay its own.
-        const double a_i = net.arm(c, net.first[c]), a_j = net.arm(c, net.second[c]);
-        // The material element is linear in the tangent: one element of the difference.
-        const Mat3 dK = FA.transpose() * partner[kA] * FA - material_tangent(net, c, S.state[c]);
-        const PairElement d = material_element(dK, net.branch[c], a_i, a_j, V);
-        e.K += d.K;
-        e.load += d.load;
-        e.stress_dofs += d.stress_dofs;
-        e.stress_strain += d.stress_strain;
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t b = 0; b < n_blocks; ++b)
+    for (std::int64_t c = b * block; c < std::min<std::int64_t>((b + 1) * block, nc); ++c) {
+      if (!active[c]) continue;
+      PairSolution sol;
+      if (!is_pair(c)) {  // a particle touching its own image has no partner class: its network pair problem
+        sol = solve_pair(network_pair_problem(S, c), S.rotations, true);
+        contribution[b] += S.element[c].stress_strain + S.element[c].stress_dofs.lazyProduct(sol.q);
+        affine[b] += S.element[c].stress_strain;
+      } else {
+        const Vec3& n = net.normal[c];
+        const Mat3 FA = contact_frame(n), FB = contact_frame(-n);
+        const int kA = so.isotropic ? 0 : class_of(n.z(), bins), kB = so.isotropic ? 0 : class_of(-n.z(), bins);
+        PairElement e = S.element[c];
+        if (so.partner == PartnerStiffness::class_mean) {
+          // The material part of the contact's element takes its class's mean tangent; prestress terms stay its own.
+          const double a_i = net.arm(c, net.first[c]), a_j = net.arm(c, net.second[c]);
+          // The material element is linear in the tangent: one element of the difference.
+          const Mat3 dK = FA.transpose() * partner[kA] * FA - material_tangent(net, c, S.state[c]);
+          const PairElement d = material_element(dK, net.branch[c], a_i, a_j, V);
+          e.K += d.K;
+          e.load += d.load;
+          e.stress_dofs += d.stress_dofs;
+          e.stress_strain += d.stress_strain;
+        }
+        const MeanFieldPair mf =
+            solve_mean_field_pair(rotate(mean[kA], FA.transpose()), rotate(mean[kB], FB.transpose()), e, S.rotations);
+        sol = mf.solution;
+        contribution[b] += mf.A;
+        affine[b] += e.stress_strain;
       }
-      const MeanFieldPair mf =
-          solve_mean_field_pair(rotate(mean[kA], FA.transpose()), rotate(mean[kB], FB.transpose()), e, S.rotations);
-      sol = mf.solution;
-      contribution[c] = mf.A;
-      affine[c] = e.stress_strain;
+      pseudo[c] = sol.pseudo_inverse;
+      if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, sol.q, opt.column_sign);
     }
-    pseudo[c] = sol.pseudo_inverse;
-    if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, sol.q, opt.column_sign);
-  }
 
   TheoryEstimate est;
   est.name = "statistical";
   est.A = est.A_affine = S.volume_term;
+  for (std::int64_t b = 0; b < n_blocks; ++b) est.A += contribution[b], est.A_affine += affine[b];
   for (std::size_t c = 0; c < nc; ++c) {
     if (!active[c]) continue;
-    est.A += contribution[c];
-    est.A_affine += affine[c];
     ++est.n_pairs;
     est.n_pseudo_inverse += pseudo[c];
   }

@@ -1,6 +1,7 @@
 #include "libstiff/theory/moment_closure.hpp"
 
 #include <array>
+#include <numbers>
 
 #include "libstiff/solve/stopwatch.hpp"
 #include "libstiff/tensor/voigt.hpp"
@@ -145,6 +146,27 @@ ClosedFormEstimate closed_form_estimate(const PairSystem& S) {
   est.A_affine = closed_form(balanced_closure(m.coordination), m.K_N, m.K_T, m.C0).A;
   est.symmetry = symmetry_diagnostics(est.A, est.A_affine);
   est.seconds = seconds_since(t0);
+  return out;
+}
+
+PublishedFrictionless jenkins2005_frictionless(double k, bool first_order) {
+  const double psi = k / 3, c = 16 * std::numbers::pi;
+  const double w1 = (166 - 11 * k) / 128, wt1 = (38 - 11 * k) / 128, w2 = -(k + 14) / 128;
+  const double a1 = (19 * k - 22) / 48, a2 = (18 - 9 * k) / 48;
+  const double p = (k - 2) * (k - 4), q = k * (k - 2), r = k * (k - 4), s = k * k;
+  const double k1 = -(a1 * wt1 + a2 * wt1 + 2 * a2 * w2) + wt1 - (0.52 * p + 0.10 * q - 0.13 * r - 0.01 * s) / c;
+  const double k2 = -a1 * w2 + w2 + (0.44 * p - 0.24 * q - 0.11 * r - 0.14 * s) / c;
+  const double k3 = -(a1 * w2 + a2 * w2) + w2 - (0.44 * p - 0.42 * q - 0.11 * r + 0.04 * s) / c;
+  const double e1 = -a1 * a1 + a1 + (1.96 * p + 3.3 * q + 0.49 * r + 0.32 * s) / c;
+  const double e2 = -(2 * a1 * a2 + a2 * a2) + a2 - (2.16 * p + 2.30 * q + 0.54 * r - 0.06 * s) / c;
+  const double z1 = e1 * w1 + e2 * w1 + 2 * e2 * w2, z2 = e1 * w2, z3 = e1 * w2 + e2 * w2;
+  const double higher = first_order ? 0.0 : 1.0;
+  PublishedFrictionless out;
+  out.shear = 1 - 2 * ((w1 + 2 * w2) / psi - higher * (k1 + 2 * k2) / (psi * psi) + higher * (z1 + 2 * z2) / (psi * psi * psi));
+  out.lame = 1 - 2 * ((w1 + 7 * w2) / psi - higher * (k1 + 2 * k2 + 5 * k3) / (psi * psi) +
+                      higher * (z1 + 2 * z2 + 5 * z3) / (psi * psi * psi));
+  // K = lambda + 2 mu / 3, and K_aff = (5/3) mu_aff since lambda_aff = mu_aff.
+  out.bulk = (out.lame + 2 * out.shear / 3) / (5.0 / 3);
   return out;
 }
 

@@ -51,4 +51,14 @@ struct ClosedFormEstimate {
 };
 ClosedFormEstimate closed_form_estimate(const PairSystem& system);
 
+// The published frictionless closed form of Jenkins, Johnson, La Ragione & Makse (2005), in the
+// transcription docs/theory.md gives (with its fitted decimal coefficients, unverified against the
+// paper): mu / mu_aff, lambda / lambda_aff (mu_aff = lambda_aff = phi k K_N / (10 pi R)) and
+// K / K_aff against coordination number k; psi = k / 3. Meaningful near k = 6 only (mu < 0 for
+// k <= 5). first_order: its 1/psi term alone. For cross-checks of order of magnitude.
+struct PublishedFrictionless {
+  double shear = 0, lame = 0, bulk = 0;
+};
+PublishedFrictionless jenkins2005_frictionless(double k, bool first_order = false);
+
 }  // namespace stiff

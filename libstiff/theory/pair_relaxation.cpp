@@ -1,5 +1,6 @@
 #include "libstiff/theory/pair_relaxation.hpp"
 
+#include <algorithm>
 #include <cstdint>
 
 #include "libstiff/solve/stopwatch.hpp"
@@ -22,24 +23,29 @@ TheoryEstimate pair_relaxation(const PairSystem& S, const SolveOptions& opt) {
   const auto t0 = Clock::now();
   const ContactNetwork& net = *S.network;
   const std::size_t nc = net.n_contacts();
-  std::vector<Matrix6> correction(nc, Matrix6::Zero());
+  // Corrections summed per fixed block of contacts, then the blocks in order: the same sum for any
+  // thread count, without a per-contact array.
+  constexpr std::int64_t block = 256;
+  const std::int64_t n_blocks = (static_cast<std::int64_t>(nc) + block - 1) / block;
+  std::vector<Matrix6> correction(n_blocks, Matrix6::Zero());
   std::vector<unsigned> stop(nc, 0);
   std::vector<std::uint8_t> pseudo(nc, 0);
-#pragma omp parallel for schedule(dynamic, 256)
-  for (std::int64_t c = 0; c < static_cast<std::int64_t>(nc); ++c) {
-    if (!S.backbone.active_contact[c]) continue;
-    const PairSolution sol = solve_pair(network_pair_problem(S, c), S.rotations, net.first[c] == net.second[c]);
-    correction[c] = S.element[c].stress_dofs * sol.q;
-    pseudo[c] = sol.pseudo_inverse;
-    if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, sol.q, opt.column_sign);
-  }
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t b = 0; b < n_blocks; ++b)
+    for (std::int64_t c = b * block; c < std::min<std::int64_t>((b + 1) * block, nc); ++c) {
+      if (!S.backbone.active_contact[c]) continue;
+      const PairSolution sol = solve_pair(network_pair_problem(S, c), S.rotations, net.first[c] == net.second[c]);
+      correction[b] += S.element[c].stress_dofs.lazyProduct(sol.q);  // 6x12 by 12x6: no GEMM
+      pseudo[c] = sol.pseudo_inverse;
+      if (S.state[c] == ContactState::sliding) stop[c] = stop_sliding_columns(S, c, sol.q, opt.column_sign);
+    }
   TheoryEstimate est;
   est.name = "pair";
   est.A_affine = S.affine;
   est.A = S.affine;
-  for (std::size_t c = 0; c < nc; ++c) {  // contact order: the same sum for any thread count
+  for (const Matrix6& m : correction) est.A += m;
+  for (std::size_t c = 0; c < nc; ++c) {
     if (!S.backbone.active_contact[c]) continue;
-    est.A += correction[c];
     ++est.n_pairs;
     est.n_pseudo_inverse += pseudo[c];
   }

@@ -4,7 +4,11 @@
 // K) and L_P (its rows of the strain load). From these, the pair problem of a contact, its two
 // particles' force and moment balance with every other particle following the strain, is the
 // principal sub-matrix of the assembled K on those two particles, with their rows of L.
+#include <sys/mman.h>
+
 #include <array>
+#include <cstdlib>
+#include <new>
 #include <cstdint>
 #include <memory>
 #include <type_traits>
@@ -18,7 +22,9 @@
 namespace stiff {
 
 // An allocator whose value-less construct() default-initialises, so that resize() leaves elements
-// to be written (and first touched) by the parallel loop that computes them.
+// to be written (and first touched) by the parallel loop that computes them. Arrays of several MB
+// (a 10,000-sphere network's elements take 80 MB) ask for transparent huge pages: first touching
+// 4 kB pages one fault at a time cost about a tenth of the estimate's time.
 template <typename T>
 struct DefaultInitAllocator : std::allocator<T> {
   template <typename U>
@@ -26,6 +32,20 @@ struct DefaultInitAllocator : std::allocator<T> {
     using other = DefaultInitAllocator<U>;
   };
   using std::allocator<T>::allocator;
+  static constexpr std::size_t huge_page = std::size_t{1} << 21;
+  static bool huge(std::size_t n) { return n * sizeof(T) >= 2 * huge_page; }
+  T* allocate(std::size_t n) {
+    if (!huge(n)) return std::allocator<T>::allocate(n);
+    const std::size_t bytes = (n * sizeof(T) + huge_page - 1) / huge_page * huge_page;
+    void* p = std::aligned_alloc(huge_page, bytes);
+    if (!p) throw std::bad_alloc();
+    ::madvise(p, bytes, MADV_HUGEPAGE);  // advice only: without it, ordinary pages
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) {
+    if (!huge(n)) return std::allocator<T>::deallocate(p, n);
+    std::free(p);
+  }
   template <typename U>
   void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
     ::new (static_cast<void*>(p)) U;

@@ -472,4 +472,40 @@ TEST(Theory, EstimateSetWithSlidingMatchesEachEstimator) {
   }
 }
 
+// --- The published frictionless closed form -------------------------------------------------
+
+// The transcription reproduces the values tabulated beside it (three decimals), its first-order
+// term has the structure of the pair theory's, 1 - (6 / (128 k)) (138 - 13 k), and near k = 6 the
+// independent closure's frictionless shear ratio, m0 / (m0 + 6), lies between its full and its
+// first-order value: the same order of magnitude, as far as the formula is meaningful.
+TEST(Theory, PublishedFrictionlessClosedForm) {
+  struct Row {
+    double k, shear, lame, bulk, shear1, lame1, bulk1;
+  };
+  const Row table[] = {{5.0, -0.035, 1.321, 0.779, 0.316, 1.206, 0.850},
+                       {6.0, 0.298, 1.565, 1.058, 0.531, 1.313, 1.000},
+                       {6.08, 0.320, 1.579, 1.076, 0.545, 1.320, 1.010},
+                       {6.35, 0.387, 1.624, 1.129, 0.591, 1.342, 1.041}};
+  for (const Row& t : table) {
+    const auto full = stiff::jenkins2005_frictionless(t.k), first = stiff::jenkins2005_frictionless(t.k, true);
+    const double tol = 6e-4;  // the table's rounding
+    EXPECT_NEAR(full.shear, t.shear, tol) << t.k;
+    EXPECT_NEAR(full.lame, t.lame, tol) << t.k;
+    EXPECT_NEAR(full.bulk, t.bulk, tol) << t.k;
+    EXPECT_NEAR(first.shear, t.shear1, tol) << t.k;
+    EXPECT_NEAR(first.lame, t.lame1, tol) << t.k;
+    EXPECT_NEAR(first.bulk, t.bulk1, tol) << t.k;
+    EXPECT_NEAR(first.shear, 1 - 6 / (128 * t.k) * (138 - 13 * t.k), 1e-14) << t.k;
+  }
+  const double K_N = 1e6, C0 = 1e3;
+  for (double k : {6.0, 6.35}) {
+    const auto ours = stiff::closed_form(stiff::independent_closure(k), K_N, 0.0, C0);
+    const auto affine = stiff::closed_form(stiff::balanced_closure(k), K_N, 0.0, C0);
+    const double ratio = ours.shear / affine.shear;
+    EXPECT_NEAR(ratio, (k - 1) / (k + 5), 1e-12);
+    EXPECT_GT(ratio, stiff::jenkins2005_frictionless(k).shear) << k;
+    EXPECT_LT(ratio, stiff::jenkins2005_frictionless(k, true).shear) << k;
+  }
+}
+
 }  // namespace
