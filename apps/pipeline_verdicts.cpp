@@ -283,7 +283,9 @@ json theory_claim(const Rows& rows, CaseKind kind, CaseKind probes, const std::v
       n_ok += ok, ++n;
       text += "; " + e.name + " " + format("%+.1f %%", 100 * mean(e.rel)) + ", " + std::to_string(n_constants(e)) +
               " constants, " + (ok ? "agrees" : "does NOT agree") + (with_probes ? (agree(e, dem) ? " (and with the probes)" : " (not with the probes)") : "");
-      if (e.name != "closed_form")
+      if (e.name == "closed_form")
+        text += " (isotropic by construction)";
+      else
         text += format(" (defect %.1e over a floor of %.1e; affine part %.1e, fluctuation part %.1e: carried by the ",
                        mean(e.defect), mean(e.floor), mean(e.affine), mean(e.fluctuation)) +
                 (mean(e.affine) >= mean(e.fluctuation) ? "affine part)" : "fluctuation part)");

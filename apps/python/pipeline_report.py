@@ -446,6 +446,7 @@ def plot_theory(rows, est, run, stars, gphi, path):
         axes[1, col].set_xlabel("γ/Φ0")
     for ax in axes.flat:
         ax.set_xscale("symlog", linthresh=0.05)
+        ax.set_xlim(left=-0.005)  # γ/Φ0 ≥ 0: no empty negative decade
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=9)
     handles, labels = axes[1, 1].get_legend_handles_labels()
