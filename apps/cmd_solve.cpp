@@ -181,8 +181,12 @@ void register_solve(CLI::App& app) {
     j["estimates"] = nlohmann::json::object();
     for (const auto& e : estimates) j["estimates"][e.name] = stiff::estimate_json(e, r.A, sliding_loading);
     if (!a->out.empty()) stiff::write_report_h5(a->out, r, j);
-    if (a->json) std::cout << j.dump(2) << "\n";
-    else print_summary(r, j, a->checkpoint), print_estimates(estimates, j["estimates"]);
+    if (a->json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      print_summary(r, j, a->checkpoint);
+      print_estimates(estimates, j["estimates"]);
+    }
   });
 }
 
