@@ -15,6 +15,8 @@
 #include "libstiff/solve/static_solve.hpp"
 #include "libstiff/tensor/tensor.hpp"
 #include "libstiff/tensor/voigt.hpp"
+#include "libstiff/solve/accuracy.hpp"
+#include "libstiff/theory/estimate_set.hpp"
 #include "libstiff/theory/mean_field.hpp"
 #include "libstiff/theory/moment_closure.hpp"
 #include "libstiff/theory/pair_relaxation.hpp"
@@ -403,6 +405,107 @@ TEST(Theory, StatisticalEstimatesOnARandomPacking) {
   EXPECT_LT(rel(binned.A, single.A), 5e-2);
   EXPECT_EQ(binned.n_pairs, S.backbone.active_contact.size() - std::count(S.backbone.active_contact.begin(),
                                                                            S.backbone.active_contact.end(), 0));
+}
+
+// --- Several estimates at once (solve --estimates, the pipeline) ------------------------------
+
+TEST(Theory, EstimateListParsing) {
+  using K = stiff::EstimateKind;
+  EXPECT_EQ(stiff::parse_estimate_list("all"), (std::vector<K>{K::affine, K::pair, K::statistical, K::closed_form}));
+  EXPECT_TRUE(stiff::parse_estimate_list("none").empty());
+  EXPECT_EQ(stiff::parse_estimate_list("statistical,pair,pair"), (std::vector<K>{K::statistical, K::pair}));
+  try {
+    stiff::parse_estimate_list("pair,voigt");
+    ADD_FAILURE() << "an unknown estimate was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'voigt'"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(stiff::parse_estimate_list(""), std::invalid_argument);
+}
+
+// On FCC the estimates of one shared system are the full solve (nothing relaxes), and their
+// JSON errors say so; nothing slides, so each floor is the estimate's own defect.
+TEST(Theory, EstimateSetOnFccIsTheSolve) {
+  const auto law = glass(1.0);
+  const auto net = stiff::network_from_state(fcc_lattice(3, lattice_spacing, R, law), law);
+  const auto opt = options(true);
+  const stiff::StaticSolveResult full = stiff::static_solve(net, opt);
+  const auto est = stiff::theory_estimates(net, opt, stiff::parse_estimate_list("all"));
+  ASSERT_EQ(est.size(), 4u);
+  for (const auto& e : est) {
+    const nlohmann::json j = stiff::estimate_json(e, full.A, false);
+    EXPECT_EQ(j["name"], e.name);
+    EXPECT_EQ(j["symmetry"]["floor"].get<double>(), e.symmetry.defect) << e.name;
+    EXPECT_FALSE(j.contains("admissibility")) << e.name;
+    if (e.name == "closed_form") continue;  // isotropic: FCC is cubic
+    EXPECT_LT(j["error"].get<double>(), 1e-10) << e.name;
+  }
+}
+
+// With sliding contacts the set gives what each estimator gives alone on its own system, the
+// floors are the estimators' defects with every contact sticking, and "error" is tensor_error.
+TEST(Theory, EstimateSetWithSlidingMatchesEachEstimator) {
+  const auto net = disordered_with_sliding(0.4, 7);
+  const auto opt = options(true, stiff::ContactMode::sliding);
+  auto sticking = opt;
+  sticking.contacts = stiff::ContactMode::frozen;
+  const stiff::PairSystem S = stiff::build_pair_system(net, opt), S0 = stiff::build_pair_system(net, sticking);
+  ASSERT_GT(S.n_sliding, 0u);
+  const auto set = stiff::theory_estimates(net, opt, stiff::parse_estimate_list("pair,statistical,affine"));
+  ASSERT_EQ(set.size(), 3u);
+  const stiff::TheoryEstimate alone[] = {stiff::pair_relaxation(S, opt), stiff::statistical_estimate(S, opt),
+                                         stiff::affine_estimate(S, opt)};
+  const stiff::TheoryEstimate floor[] = {stiff::pair_relaxation(S0, sticking), stiff::statistical_estimate(S0, sticking),
+                                         stiff::affine_estimate(S0, sticking)};
+  const stiff::StaticSolveResult full = stiff::static_solve(net, opt);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(set[k].name, alone[k].name);
+    EXPECT_EQ(set[k].A, alone[k].A) << set[k].name;
+    EXPECT_EQ(set[k].symmetry.floor, floor[k].symmetry.defect) << set[k].name;
+    EXPECT_NE(set[k].symmetry.floor, set[k].symmetry.defect) << set[k].name;
+    EXPECT_EQ(set[k].admissibility.n_sliding, S.n_sliding);
+    const nlohmann::json j = stiff::estimate_json(set[k], full.A, true);
+    EXPECT_DOUBLE_EQ(j["error"].get<double>(), stiff::tensor_error(set[k].A, full.A));
+    EXPECT_DOUBLE_EQ(j["admissibility"]["inadmissible_fraction"].get<double>(),
+                     set[k].admissibility.inadmissible_fraction);
+    EXPECT_EQ(j["ti_n_constants"].get<int>(), 6) << set[k].name;
+  }
+}
+
+// --- The published frictionless closed form -------------------------------------------------
+
+// The transcription reproduces the values tabulated beside it (three decimals), its first-order
+// term has the structure of the pair theory's, 1 - (6 / (128 k)) (138 - 13 k), and near k = 6 the
+// independent closure's frictionless shear ratio, m0 / (m0 + 6), lies between its full and its
+// first-order value: the same order of magnitude, as far as the formula is meaningful.
+TEST(Theory, PublishedFrictionlessClosedForm) {
+  struct Row {
+    double k, shear, lame, bulk, shear1, lame1, bulk1;
+  };
+  const Row table[] = {{5.0, -0.035, 1.321, 0.779, 0.316, 1.206, 0.850},
+                       {6.0, 0.298, 1.565, 1.058, 0.531, 1.313, 1.000},
+                       {6.08, 0.320, 1.579, 1.076, 0.545, 1.320, 1.010},
+                       {6.35, 0.387, 1.624, 1.129, 0.591, 1.342, 1.041}};
+  for (const Row& t : table) {
+    const auto full = stiff::jenkins2005_frictionless(t.k), first = stiff::jenkins2005_frictionless(t.k, true);
+    const double tol = 6e-4;  // the table's rounding
+    EXPECT_NEAR(full.shear, t.shear, tol) << t.k;
+    EXPECT_NEAR(full.lame, t.lame, tol) << t.k;
+    EXPECT_NEAR(full.bulk, t.bulk, tol) << t.k;
+    EXPECT_NEAR(first.shear, t.shear1, tol) << t.k;
+    EXPECT_NEAR(first.lame, t.lame1, tol) << t.k;
+    EXPECT_NEAR(first.bulk, t.bulk1, tol) << t.k;
+    EXPECT_NEAR(first.shear, 1 - 6 / (128 * t.k) * (138 - 13 * t.k), 1e-14) << t.k;
+  }
+  const double K_N = 1e6, C0 = 1e3;
+  for (double k : {6.0, 6.35}) {
+    const auto ours = stiff::closed_form(stiff::independent_closure(k), K_N, 0.0, C0);
+    const auto affine = stiff::closed_form(stiff::balanced_closure(k), K_N, 0.0, C0);
+    const double ratio = ours.shear / affine.shear;
+    EXPECT_NEAR(ratio, (k - 1) / (k + 5), 1e-12);
+    EXPECT_GT(ratio, stiff::jenkins2005_frictionless(k).shear) << k;
+    EXPECT_LT(ratio, stiff::jenkins2005_frictionless(k, true).shear) << k;
+  }
 }
 
 }  // namespace
