@@ -442,17 +442,16 @@ def plot_theory(rows, est, run, stars, gphi, path):
         axes[1, col].set_title(f"{title}: (A1133 − A3311)/A1133", fontsize=10)
         axes[0, col].set_ylabel("GPa")
         axes[1, col].axhline(0, color="k", lw=0.8)
-        axes[1, col].set_xlabel("γ/Φ0")
     for ax in axes.flat:
-        ax.set_xscale("symlog", linthresh=0.05)
-        ax.set_xlim(left=-0.005)  # γ/Φ0 ≥ 0: no empty negative decade
+        style_of_figures.gamma_axis(ax, gphi.values())
         ax.grid(alpha=0.3)
-        ax.tick_params(labelsize=9)
+    for ax in axes[0]:
+        ax.set_xlabel("")
     handles, labels = axes[1, 1].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=9)
     fig.suptitle("The theory's estimates beside the full solve (means over the seeds)")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.savefig(path, dpi=80)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
 
 
