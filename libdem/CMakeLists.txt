@@ -26,7 +26,7 @@ add_library(dem
   io/text_file.cpp
 )
 target_include_directories(dem PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
+target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
 target_include_directories(dem PRIVATE ${HDF5_C_INCLUDE_DIRS} ${GRANSTIFF_GENERATED_DIR})
 add_dependencies(dem git_hash)
 target_compile_definitions(dem PRIVATE

@@ -57,6 +57,8 @@ Engine::Engine(EngineSettings settings, State state)
   if (state_.pairs.position_at_build.size() != p.size()) {
     rebuild_pairs();
     state_.pair_forces = PairForces{};  // they were the old list's: not evaluated for this one
+  } else if (state_.pairs.adjacency_offset.size() != p.size() + 1) {
+    build_adjacency(state_.pairs, p.size());  // optional in a state: it follows from the pairs
   }
   stress_ = contact_stress(state_);
 }

@@ -33,6 +33,8 @@ void wrap_positions(Particles& p) {
   }
 }
 
+}  // namespace
+
 void build_adjacency(PairList& list, std::size_t n_particles) {
   list.adjacency_offset.assign(n_particles + 1, 0);
   for (std::size_t k = 0; k < list.size(); ++k) {
@@ -47,8 +49,6 @@ void build_adjacency(PairList& list, std::size_t n_particles) {
     list.adjacency[fill[list.second[k]]++] = static_cast<std::int32_t>(2 * k + 1);
   }
 }
-
-}  // namespace
 
 PairList build_pairs(Particles& particles, const Cell& cell, double skin) {
   wrap_positions(particles);

@@ -37,6 +37,10 @@ inline constexpr std::int32_t pair_block = 256;
 // cut-off.
 PairList build_pairs(Particles& particles, const Cell& cell, double skin);
 
+// The per-particle adjacency (adjacency_offset, adjacency) of the list's pairs, derived from
+// `first` and `second` alone: a restart re-derives it rather than trusting a stored one.
+void build_adjacency(PairList& list, std::size_t n_particles);
+
 // True when some pair not in the list could have come into contact: twice the largest
 // fluctuation displacement since the build plus the stretch of any branch by the cell's
 // deformation since the build exceed the skin (docs/design.md "The Verlet list").

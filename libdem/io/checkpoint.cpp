@@ -423,6 +423,8 @@ void write_restart(hid_t file, const State& s) {
   write_scalar(g, "stage_step", s.stage_step);
   write_scalar(g, "star_index", s.star_index);
   h5::write_string_dataset(g, "rng_state", s.rng_state);
+  // A restart resumes from these bytes alone: a flipped bit must be an error, not another run.
+  h5::seal_datasets(g);
 }
 
 std::string hdf5_version() {
@@ -556,6 +558,24 @@ void read_restart_pairs(hid_t f, State& s) {
   s.pair_forces.distance = read_doubles(f, fg + "distance");
 }
 
+// The adjacency follows from the pair list alone, so it is derived, not trusted: a stored one
+// (optional: 0 rows) must be exactly the derived one, or the gather would sum in another order.
+void rederive_adjacency(State& s) {
+  PairList& pl = s.pairs;
+  if (pl.adjacency_offset.empty() && pl.size() == 0) return;  // before the first build: nothing to derive
+  const std::vector<std::int32_t> offset = std::move(pl.adjacency_offset), adjacency = std::move(pl.adjacency);
+  build_adjacency(pl, s.particles.size());
+  if (offset.empty()) return;
+  for (std::size_t k = 0; k < offset.size(); ++k)
+    if (offset[k] != pl.adjacency_offset[k])
+      throw Error(r("pairs/adjacency_offset") + " row " + std::to_string(k) + " is " + std::to_string(offset[k]) +
+                  ", expected " + std::to_string(pl.adjacency_offset[k]) + " (derived from pairs/first, pairs/second)");
+  for (std::size_t k = 0; k < adjacency.size(); ++k)
+    if (adjacency[k] != pl.adjacency[k])
+      throw Error(r("pairs/adjacency") + " row " + std::to_string(k) + " is " + std::to_string(adjacency[k]) +
+                  ", expected " + std::to_string(pl.adjacency[k]) + " (derived from pairs/first, pairs/second)");
+}
+
 State read_restart(hid_t f) {
   State s;
   s.particles = read_restart_particles(f);
@@ -577,6 +597,7 @@ State read_restart(hid_t f) {
   s.star_index = read_int64(f, r("star_index"));
   s.rng_state = h5::read_string_dataset(f, r("rng_state"));
   validate_state(s);
+  rederive_adjacency(s);
   return s;
 }
 
@@ -621,6 +642,7 @@ Checkpoint read_file(const std::string& path) {
   Checkpoint c;
   check_schema(f);
   c.schema_version = checkpoint_schema_version;
+  h5::verify_datasets(h5::open_group(f, restart));
   c.state = read_restart(f);
   const std::vector<Observables> rows = h5::read_observables(f);
   if (rows.size() != 1)

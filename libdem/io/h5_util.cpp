@@ -6,6 +6,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include <zlib.h>
+
 namespace dem::h5 {
 
 namespace {
@@ -571,6 +573,94 @@ std::vector<Observables> read_observables(hid_t file) {
     for (std::size_t k = 0; k < n; ++k) out[k].*f.member = v[k];
   }
   return out;
+}
+
+// ---- integrity ------------------------------------------------------------------------------
+
+namespace {
+
+constexpr const char* checksum_attr = "crc32";
+constexpr const char* checksums_marker = "checksums";
+
+herr_t collect_dataset(hid_t group, const char* name, const H5L_info_t* info, void* out) {
+  if (info->type != H5L_TYPE_HARD) return 0;
+  H5O_info_t o;
+  if (H5Oget_info_by_name2(group, name, &o, H5O_INFO_BASIC, H5P_DEFAULT) < 0) return -1;
+  if (o.type == H5O_TYPE_DATASET) static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+  return 0;
+}
+
+// The datasets below `group`, by name (relative paths), in name order.
+std::vector<std::string> datasets_below(hid_t group) {
+  std::vector<std::string> names;
+  if (H5Lvisit(group, H5_INDEX_NAME, H5_ITER_INC, collect_dataset, &names) < 0)
+    throw Error(object_path(group) + ": cannot list its datasets (file damaged?)");
+  return names;
+}
+
+// CRC-32 of a dataset's bytes as stored (read with its own type: no conversion).
+std::uint32_t dataset_crc(hid_t ds, const std::string& where) {
+  Id type(H5Dget_type(ds), H5Tclose);
+  Id space(H5Dget_space(ds), H5Sclose);
+  if (type < 0 || space < 0) throw Error(where + " cannot be read (file damaged?)");
+  if (H5Tis_variable_str(type) > 0)
+    throw Error(where + " is a variable-length string, expected fixed-length (as granstiff writes)");
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  if (n < 0) throw Error(where + " has a damaged dataspace");
+  const double bytes = static_cast<double>(n) * static_cast<double>(H5Tget_size(type));
+  check_fits(ds, where, bytes);
+  std::vector<unsigned char> buffer(static_cast<std::size_t>(bytes));
+  if (!buffer.empty()) {
+    if (H5Dget_storage_size(ds) < buffer.size())
+      throw Error(where + " stores " + std::to_string(H5Dget_storage_size(ds)) + " bytes, its shape needs " +
+                  std::to_string(buffer.size()) + " (file damaged or truncated?)");
+    if (H5Dread(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0)
+      throw Error(where + " cannot be read (file damaged or truncated?)");
+  }
+  uLong crc = crc32(0L, Z_NULL, 0);
+  // zlib takes at most UINT_MAX bytes at a time.
+  for (std::size_t at = 0; at < buffer.size();) {
+    const std::size_t len = std::min<std::size_t>(buffer.size() - at, 1u << 30);
+    crc = crc32(crc, buffer.data() + at, static_cast<uInt>(len));
+    at += len;
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
+}  // namespace
+
+void seal_datasets(hid_t group) {
+  for (const std::string& name : datasets_below(group)) {
+    const std::string where = join(object_path(group), name);
+    Id ds(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (ds < 0) throw Error(where + ": cannot open to seal it");
+    const std::uint32_t crc = dataset_crc(ds, where);
+    if (has_attr(ds, checksum_attr)) H5Adelete(ds, checksum_attr);  // sealed again after an edit
+    write_attr_int64(ds, checksum_attr, crc);
+  }
+  if (has_attr(group, checksums_marker)) H5Adelete(group, checksums_marker);
+  write_attr(group, checksums_marker, std::string(checksum_attr));
+}
+
+void verify_datasets(hid_t group) {
+  if (!has_attr(group, checksums_marker)) return;  // written before checksums existed
+  const std::string kind = read_attr_string(group, checksums_marker);
+  if (kind != checksum_attr)
+    throw Error(object_path(group) + " attribute " + checksums_marker + " is \"" + kind + "\", expected \"" +
+                checksum_attr + "\"");
+  for (const std::string& name : datasets_below(group)) {
+    const std::string where = join(object_path(group), name);
+    Id ds(H5Dopen2(group, name.c_str(), H5P_DEFAULT), H5Dclose);
+    if (ds < 0) throw Error(where + " is not a dataset (file damaged?)");
+    if (!has_attr(ds, checksum_attr))
+      throw Error(where + " has no attribute " + checksum_attr + " although " + object_path(group) +
+                  " is sealed (file damaged?)");
+    const std::int64_t stored = read_attr_int64(ds, checksum_attr);
+    const std::uint32_t computed = dataset_crc(ds, where);
+    if (stored != static_cast<std::int64_t>(computed))
+      throw Error(where + " fails its checksum (attribute " + checksum_attr + " " + std::to_string(stored) +
+                  ", its bytes give " + std::to_string(computed) + "): the file was damaged after it was written");
+  }
 }
 
 }  // namespace dem::h5

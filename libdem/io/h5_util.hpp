@@ -134,6 +134,14 @@ double read_attr_double(hid_t obj, const std::string& name);
 std::int64_t read_attr_int64(hid_t obj, const std::string& name);
 std::vector<int> read_attr_ints(hid_t obj, const std::string& name);
 
+// ---- integrity ------------------------------------------------------------------------------
+// seal_datasets stores on every dataset below `group` an attribute `crc32` (zlib's CRC-32 of the
+// dataset's stored bytes) and on the group the attribute `checksums = "crc32"`. verify_datasets,
+// for a group that carries `checksums`, recomputes each and throws naming the first dataset whose
+// bytes changed (or that lost its attribute); a group without it (an older file) passes.
+void seal_datasets(hid_t group);
+void verify_datasets(hid_t group);
+
 // ---- the layout shared by checkpoints and histories ----------------------------------------
 // /h5md: version [1,1], author, creator, modules/units.
 void write_h5md_header(hid_t file);

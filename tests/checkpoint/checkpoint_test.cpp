@@ -142,6 +142,12 @@ class CheckpointTest : public testing::Test {
     dem::h5::Id f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
     EXPECT_GE(f.get(), 0);
     edit(f.get());
+    // Sealed again, as a writer of such a file would: what is tested is the check of the
+    // content, past the checksums (an edit that makes a dataset unreadable stays unsealed).
+    try {
+      dem::h5::seal_datasets(dem::h5::open_group(f.get(), "/parameters/restart"));
+    } catch (const dem::h5::Error&) {
+    }
     return path;
   }
 
@@ -444,6 +450,26 @@ TEST_F(CheckpointTest, AdjacencyOutOfRange) {
   expect_refused(path, {"/parameters/restart/pairs/adjacency row 0 is -1"});
 }
 
+TEST_F(CheckpointTest, AdjacencyInAnotherOrderIsRefused) {
+  // In range but not the adjacency of the pair list: the gather would sum in another order.
+  const auto path = edited([](hid_t f) {
+    std::vector<std::int32_t> adj = make_sample(true).state.pairs.adjacency;
+    std::swap(adj[0], adj[1]);
+    overwrite(f, "/parameters/restart/pairs/adjacency", H5T_NATIVE_INT32, adj);
+  });
+  expect_refused(path, {"/parameters/restart/pairs/adjacency row 0 is", "derived from pairs/first"});
+}
+
+TEST_F(CheckpointTest, EmptyAdjacencyIsDerived) {
+  const auto path = edited([](hid_t f) {
+    const std::vector<std::int32_t> none;
+    replace(f, "/parameters/restart/pairs/adjacency_offset", H5T_NATIVE_INT32, none.data(), {0});
+    replace(f, "/parameters/restart/pairs/adjacency", H5T_NATIVE_INT32, none.data(), {0});
+  });
+  const Sample s = make_sample(true);
+  expect_same_state(s.state, dem::read_checkpoint(path).state);
+}
+
 TEST_F(CheckpointTest, SlidingFlagOnAPairOutOfContact) {
   // Pair 1 of the sample is out of contact (zero stored normal): a sliding flag there is refused,
   // since the force routine relies on such pairs carrying no history.
@@ -475,6 +501,57 @@ TEST_F(CheckpointTest, RngStateNotAString) {
 TEST_F(CheckpointTest, MissingObservable) {
   const auto path = edited([](hid_t f) { H5Ldelete(f, "/observables/q_normal", H5P_DEFAULT); });
   expect_refused(path, {"/observables/q_normal/value is missing"});
+}
+
+// ---- integrity of the restart layer --------------------------------------------------------------
+
+// Flips one bit of a dataset's stored bytes in the file itself (not through HDF5's writer, which
+// would be a legitimate edit): what a bad disk or a bad copy does.
+void flip_stored_byte(const std::string& path, const std::string& dataset, hsize_t byte) {
+  haddr_t offset = HADDR_UNDEF;
+  {
+    dem::h5::Id f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+    dem::h5::Id ds(H5Dopen2(f, dataset.c_str(), H5P_DEFAULT), H5Dclose);
+    ASSERT_GE(ds.get(), 0);
+    offset = H5Dget_offset(ds);  // contiguous storage: the data's place in the file
+  }
+  ASSERT_NE(offset, HADDR_UNDEF);
+  std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+  io.seekg(static_cast<std::streamoff>(offset + byte));
+  char c = 0;
+  io.read(&c, 1);
+  c = static_cast<char>(c ^ 0x10);
+  io.seekp(static_cast<std::streamoff>(offset + byte));
+  io.write(&c, 1);
+  ASSERT_TRUE(io.good());
+}
+
+TEST_F(CheckpointTest, FlippedByteInTheRestartLayerIsRefused) {
+  const Sample s = make_sample(true);
+  for (const std::string field : {"particles/mass", "pairs/first", "history/tangential_force", "cell", "time_step"}) {
+    SCOPED_TRACE(field);
+    const std::string path = file("flipped.h5");
+    dem::write_checkpoint(path, s.state, s.observables, s.meta);
+    ASSERT_NO_THROW(dem::read_checkpoint(path));
+    flip_stored_byte(path, "/parameters/restart/" + field, 1);
+    expect_refused(path, {"/parameters/restart/" + field + " fails its checksum", "damaged"});
+  }
+}
+
+TEST_F(CheckpointTest, FileWithoutChecksumsStillReads) {
+  // As written before the restart layer was sealed: no crc32 attributes anywhere.
+  const Sample s = make_sample(true);
+  const std::string path = file("unsealed.h5");
+  dem::write_checkpoint(path, s.state, s.observables, s.meta);
+  {
+    dem::h5::Id f(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), H5Fclose);
+    dem::h5::Id g = dem::h5::open_group(f, "/parameters/restart");
+    ASSERT_TRUE(dem::h5::has_attr(g, "checksums"));
+    ASSERT_GE(H5Adelete(g, "checksums"), 0);
+    dem::h5::Id mass(H5Dopen2(g, "particles/mass", H5P_DEFAULT), H5Dclose);
+    ASSERT_GE(H5Adelete(mass, "crc32"), 0);
+  }
+  expect_same_state(s.state, dem::read_checkpoint(path).state);
 }
 
 }  // namespace

@@ -34,22 +34,6 @@ inline dem::Mat3 mat(int k, double diag, double off) {
   return m;
 }
 
-// The pair list's fixed-order adjacency, as neighbours.cpp builds it.
-inline void build_adjacency(dem::PairList& pl, std::size_t n) {
-  pl.adjacency_offset.assign(n + 1, 0);
-  for (std::size_t k = 0; k < pl.size(); ++k) {
-    ++pl.adjacency_offset[pl.first[k] + 1];
-    ++pl.adjacency_offset[pl.second[k] + 1];
-  }
-  for (std::size_t i = 0; i < n; ++i) pl.adjacency_offset[i + 1] += pl.adjacency_offset[i];
-  pl.adjacency.resize(2 * pl.size());
-  std::vector<std::int32_t> fill(pl.adjacency_offset.begin(), pl.adjacency_offset.end() - 1);
-  for (std::size_t k = 0; k < pl.size(); ++k) {
-    pl.adjacency[fill[pl.first[k]]++] = static_cast<std::int32_t>(2 * k);
-    pl.adjacency[fill[pl.second[k]]++] = static_cast<std::int32_t>(2 * k + 1);
-  }
-}
-
 inline Sample make_sample(bool friction, int n = 7) {
   Sample out;
   dem::State& s = out.state;
@@ -83,7 +67,7 @@ inline Sample make_sample(bool friction, int n = 7) {
   pl.cell_at_build = mat(3, 2.0e-3, 2.0e-4);
   pl.skin = 2.5e-5;
   pl.max_radius = 1.1e-4;
-  build_adjacency(pl, p.size());
+  dem::build_adjacency(pl, p.size());
 
   const std::size_t np = pl.size();
   for (std::size_t k = 0; k < np; ++k) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "libdem/io/checkpoint.hpp"
 #include "libdem/protocol/simulation.hpp"
@@ -72,5 +73,46 @@ TEST(Restart, ResumeWithAnotherSceneIsRefused) {
     FAIL() << "resumed with a different scene";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("differs"), std::string::npos) << e.what();
+  }
+}
+
+// Every optional form docs/checkpoint.md allows (0 rows) resumes: a restart in the middle of the
+// triaxial stage (friction, spins, history) with each optional array emptied runs to the end.
+TEST(Restart, EveryDocumentedOptionalFormResumes) {
+  const Scene scene = read_scene(std::string(GRANSTIFF_SOURCE_DIR) + "/tests/cli/tiny_triaxial.toml");
+  const fs::path straight_dir = scratch("restart-optional-straight");
+  const SimulationResult straight = simulate(scene, straight_dir.string(), {});
+  ASSERT_TRUE(straight.finished);
+  const fs::path stopped_dir = scratch("restart-optional-stopped");
+  SimulationOptions stop;
+  stop.stop_at_step = straight.final.step - 400;
+  ASSERT_FALSE(simulate(scene, stopped_dir.string(), stop).finished);
+  const Checkpoint base = read_checkpoint((stopped_dir / "restart.h5").string());
+  ASSERT_GT(base.state.friction, 0.0);
+  ASSERT_GT(base.state.pairs.size(), 0u);
+  ASSERT_TRUE(base.state.particles.rotates());
+  ASSERT_FALSE(base.state.history.empty());
+  ASSERT_EQ(base.state.stage_index, static_cast<std::int64_t>(scene.stages.size()) - 1);
+
+  const std::vector<std::pair<std::string, std::function<void(State&)>>> forms = {
+      {"adjacency", [](State& s) { s.pairs.adjacency_offset.clear(), s.pairs.adjacency.clear(); }},
+      {"position_at_build", [](State& s) { s.pairs.position_at_build.clear(); }},
+      {"spins", [](State& s) { s.particles.angular_velocity.clear(), s.particles.torque.clear(); }},
+      {"history", [](State& s) { s.history = ContactHistory{}; }},
+      {"pair_forces", [](State& s) { s.pair_forces = PairForces{}; }},
+  };
+  for (const auto& [name, empty] : forms) {
+    SCOPED_TRACE(name);
+    const fs::path dir = scratch("restart-optional-" + name);
+    fs::copy(stopped_dir, dir, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    State s = base.state;
+    empty(s);
+    write_checkpoint((dir / "restart.h5").string(), s, base.observables, base.meta);
+    SimulationOptions resume;
+    resume.resume = true;
+    const SimulationResult r = simulate(scene, dir.string(), resume);
+    EXPECT_TRUE(r.finished);
+    EXPECT_TRUE(fs::exists(dir / "star-2.h5"));
+    EXPECT_GT(r.steps, 0);
   }
 }
