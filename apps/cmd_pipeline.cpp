@@ -106,6 +106,15 @@ bool all_star_points(const fs::path& dir, const dem::TriaxialStage& t) {
   return fs::exists(dir / "history.h5");
 }
 
+// The first star checkpoint in `dir` written by another scene than `text` (its own
+// /parameters/scene, not only scene.toml: an interrupted run of another scene leaves its own), or "".
+std::string star_of_another_scene(const fs::path& dir, const dem::TriaxialStage& t, const std::string& text) {
+  for (std::size_t k = 0; k < t.star_points.size(); ++k)
+    if (const fs::path p = star_path(dir, t, k); fs::exists(p) && dem::read_checkpoint_scene(p.string()) != text)
+      return p.string();
+  return "";
+}
+
 fs::path script_next_to_binary(const std::string& name) {
   const fs::path exe = fs::read_symlink("/proc/self/exe");
   const fs::path script = exe.parent_path() / name;
@@ -230,22 +239,26 @@ void run(const PipelineArgs& a) {
     json sj = {{"seed", seed}, {"dir", sdir.filename().string()}};
     // Reuse, resume, or simulate.
     const bool same_scene = fs::exists(sdir / "scene.toml") && dem::read_text((sdir / "scene.toml").string()) == seed_text;
-    if (fs::exists(sdir / "scene.toml") && !same_scene) {
+    const std::string foreign_star = same_scene ? star_of_another_scene(sdir, *tri, seed_text) : "";
+    if ((fs::exists(sdir / "scene.toml") && !same_scene) || !foreign_star.empty()) {
       if (!a.fresh)
-        throw std::runtime_error("pipeline: " + (sdir / "scene.toml").string() +
+        throw std::runtime_error("pipeline: " + (foreign_star.empty() ? (sdir / "scene.toml").string() : foreign_star) +
                                  " is another scene than " + path + " (seed " + std::to_string(seed) +
+                                 (foreign_star.empty() ? "" : "; its /parameters/scene") +
                                  "): choose another --out, or pass --fresh to simulate anew into it");
       for (const auto& e : fs::directory_iterator(sdir))
         if (e.path().extension() == ".h5") fs::remove(e.path());
     }
-    if (same_scene && all_star_points(sdir, *tri)) {
+    const bool reusable = same_scene && foreign_star.empty();
+    if (reusable && all_star_points(sdir, *tri)) {
       std::printf("seed %llu: reusing the checkpoints in %s (scene unchanged, all %zu star points present): not "
                   "simulating\n", static_cast<unsigned long long>(seed), sdir.c_str(), tri->star_points.size());
       sj["simulation"] = "reused";
       sj["simulate_seconds"] = 0.0;
     } else {
       dem::SimulationOptions options;
-      options.resume = same_scene && fs::exists(sdir / "restart.h5");
+      options.resume = reusable && fs::exists(sdir / "restart.h5");
+      options.force = a.fresh;  // the folder's other run (its .h5 files removed above) is replaced
       std::printf("seed %llu: %s %s into %s\n", static_cast<unsigned long long>(seed),
                   options.resume ? "resuming the interrupted simulation of" : "simulating", path.c_str(), sdir.c_str());
       std::fflush(stdout);

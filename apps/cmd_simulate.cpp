@@ -17,6 +17,7 @@ void register_simulate(CLI::App& app) {
   struct Options {
     std::string scene, out, resume;
     int threads = 0;
+    bool force = false;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("scene", opt->scene, "Scene file (TOML), e.g. data/scenes/quick.toml")->required();
@@ -24,6 +25,10 @@ void register_simulate(CLI::App& app) {
   auto* resume = cmd->add_option("--resume", opt->resume,
                                  "Continue the run in this directory from its restart checkpoint");
   out->excludes(resume);
+  auto* force = cmd->add_flag("--force", opt->force,
+                              "Run into an --out folder that holds another scene's run or files that are not a run "
+                              "(they are kept; the run's own files are overwritten)");
+  force->excludes(resume);
   cmd->add_option("--threads", opt->threads, "OpenMP threads (default: the scene's, else all cores)");
   cmd->callback([opt] {
     if (opt->out.empty() && opt->resume.empty()) throw CLI::RequiredError("--out or --resume");
@@ -32,6 +37,7 @@ void register_simulate(CLI::App& app) {
     if (threads > 0) omp_set_num_threads(threads);
     dem::SimulationOptions options;
     options.resume = !opt->resume.empty();
+    options.force = opt->force;
     ProgressBar bar;
     options.progress = [&bar](double f, const std::string& s) { bar.update(f, s); };
     const std::string dir = options.resume ? opt->resume : opt->out;

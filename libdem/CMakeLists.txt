@@ -18,6 +18,8 @@ add_library(dem
   protocol/stages.cpp
   protocol/triaxial.cpp
   protocol/simulation.cpp
+  protocol/run_folder.cpp
+  protocol/resume_check.cpp
   protocol/probe.cpp
   io/checkpoint.cpp
   io/history.cpp
@@ -67,7 +69,7 @@ set(dem_internal_headers
   force/simd/pack_avx512.hpp
   parallel/team.hpp parallel/cpu_use.hpp parallel/reduce.hpp
   engine/drift.hpp
-  protocol/stage_tools.hpp
+  protocol/stage_tools.hpp protocol/run_folder.hpp protocol/resume_check.hpp
   io/h5_util.hpp)
 list(TRANSFORM dem_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(TRANSFORM dem_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)

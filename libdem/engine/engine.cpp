@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <stdexcept>
 
 #include "libdem/engine/drift.hpp"
 #include "libdem/force/forces.hpp"
@@ -122,6 +124,16 @@ void Engine::update_time_step(double k_normal, double k_tangential) {
   state_.time_step = settings_.fixed_time_step > 0
                          ? settings_.fixed_time_step
                          : factor * settings_.time_step_safety * std::sqrt(min_mass_ / k);
+  // No overlap an elastic sphere can have makes a contact 1e8 times stiffer than the floor's:
+  // a step this small (or NaN) comes from a state that diverged, and would run for ever.
+  const double smallest = 1e-4 * factor * settings_.time_step_safety * std::sqrt(min_mass_ / k_floor);
+  if (settings_.fixed_time_step <= 0 && !(state_.time_step >= smallest)) {
+    std::ostringstream msg;
+    msg << "step " << state_.step << ": the time step fell to " << state_.time_step << " s, below 1e-4 of the "
+        << "stiffness time step of the softest contact (" << smallest * 1e4 << " s; stiffest contact "
+        << k << " N/m): the state diverged";
+    throw std::runtime_error(msg.str());
+  }
 }
 
 // Half-kick with Cundall's local non-viscous damping: each force component is reduced by

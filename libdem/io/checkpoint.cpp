@@ -465,15 +465,14 @@ void write_parameters(hid_t file, const State& s, const CheckpointMeta& meta) {
 
 void write_file(const std::string& path, const State& s, const Observables& o,
                 const CheckpointMeta& meta) {
-  Id file = h5::create_file(path);
+  Id file = h5::create_memory_file(path);
   h5::write_attr_int64(file, "granstiff_schema_version", checkpoint_schema_version);
   h5::write_h5md_header(file);
   write_particles(file, s);
   write_observables_view(file, s, o, meta);
   write_contacts(file, s);
   write_parameters(file, s, meta);
-  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0 || !file.close())
-    throw Error("cannot flush and close " + path);
+  h5::save_memory_file(file, path);
 }
 
 // ---- reading ------------------------------------------------------------------------------
@@ -681,6 +680,17 @@ Checkpoint read_checkpoint(const std::string& path) {
   try {
     return read_file(path);
   } catch (const std::exception& e) {  // h5::Error, bad_alloc from absurd shapes, filesystem
+    throw CheckpointError("checkpoint " + path + ": " + e.what());
+  }
+}
+
+std::string read_checkpoint_scene(const std::string& path) {
+  h5::silence_errors();
+  try {
+    Id f = h5::open_file(path);
+    check_schema(f);
+    return h5::read_string_dataset(f, "/parameters/scene");
+  } catch (const std::exception& e) {
     throw CheckpointError("checkpoint " + path + ": " + e.what());
   }
 }

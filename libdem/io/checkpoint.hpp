@@ -47,4 +47,8 @@ void write_checkpoint(const std::string& path, const State& state, const Observa
 // names the file and the HDF5 path of the offending field (docs/checkpoint.md lists the checks).
 Checkpoint read_checkpoint(const std::string& path);
 
+// Only the scene text a checkpoint was written by (/parameters/scene, schema checked): what a
+// caller reusing a run's files compares against its own scene. Throws CheckpointError.
+std::string read_checkpoint_scene(const std::string& path);
+
 }  // namespace dem

@@ -1,6 +1,11 @@
 #include "libdem/io/h5_util.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <array>
 #include <cstdlib>
 #include <filesystem>
@@ -129,6 +134,41 @@ Id create_file(const std::string& path) {
   Id f(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
   if (f < 0) throw Error("cannot create " + path + " (does the folder exist and is it writable?)");
   return f;
+}
+
+Id create_memory_file(const std::string& name) {
+  Id fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  if (H5Pset_fapl_core(fapl, 1 << 20, /*backing_store=*/0) < 0)
+    throw Error("cannot set up an in-memory HDF5 file for " + name);
+  Id f(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl), H5Fclose);
+  if (f < 0) throw Error("cannot create the in-memory HDF5 file for " + name);
+  return f;
+}
+
+void save_memory_file(Id& file, const std::string& path) {
+  if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0) throw Error("cannot flush the in-memory file for " + path);
+  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+  if (size < 0) throw Error("cannot take the image of the in-memory file for " + path);
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (size > 0 && H5Fget_file_image(file, image.data(), image.size()) != size)
+    throw Error("cannot take the image of the in-memory file for " + path);
+  if (!file.close()) throw Error("cannot close the in-memory file for " + path);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error("cannot create " + path + ": " + std::strerror(errno));
+  std::size_t done = 0;
+  while (done < image.size()) {
+    const ssize_t n = ::write(fd, image.data() + done, image.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : ENOSPC;
+      ::close(fd);
+      throw Error("cannot write " + path + " (" + std::to_string(done) + " of " + std::to_string(image.size()) +
+                  " bytes written): " + std::strerror(err));
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw Error("cannot close " + path + ": " + std::strerror(errno));
 }
 
 Id open_file(const std::string& path) {

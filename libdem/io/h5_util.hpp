@@ -64,6 +64,15 @@ std::string type_name(hid_t type);
 // ---- files and groups --------------------------------------------------------------------
 Id create_file(const std::string& path);  // truncates; throws naming the path on failure
 Id open_file(const std::string& path);    // read-only; checks it exists and is HDF5 first
+// A file built in memory (HDF5's core driver, no backing store) and then written by
+// save_memory_file with plain POSIX writes: HDF5 never writes to the disk, so a full disk is
+// our error, reported and cleaned up, not a close that fails inside HDF5 and leaves the file
+// half-open in its table (HDF5 then crashes at exit). `name` names it in messages (and must be
+// unique among the open files).
+Id create_memory_file(const std::string& name);
+// Closes `file` (made by create_memory_file) and writes its bytes to `path` (created or
+// truncated); throws naming `path` and the system's reason.
+void save_memory_file(Id& file, const std::string& path);
 Id create_group(hid_t loc, const std::string& name);
 Id open_group(hid_t loc, const std::string& path);
 Id open_or_create_group(hid_t loc, const std::string& name);

@@ -23,11 +23,11 @@ void write_history(const std::string& path, const History& history) {
   h5::silence_errors();
   try {
     write_file_atomically(path, [&](const std::string& tmp) {
-      h5::Id file = h5::create_file(tmp);
+      h5::Id file = h5::create_memory_file(tmp);
       h5::write_attr_int64(file, "granstiff_history_schema_version", history_schema_version);
       h5::write_h5md_header(file);
       h5::write_observables(file, history.rows);
-      if (!file.close()) throw h5::Error("cannot close " + tmp);
+      h5::save_memory_file(file, tmp);
     });
   } catch (const std::exception& e) {
     throw CheckpointError("history " + path + ": " + e.what());

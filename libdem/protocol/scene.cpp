@@ -185,8 +185,12 @@ CompressStage read_compress(TableReader& r, bool relax, const CompressStage* pre
   return s;
 }
 
-TriaxialStage read_triaxial(TableReader& r, const CompressStage& previous) {
+// `stage` is the stage's number in the scene, `earlier` how many triaxial stages precede it.
+TriaxialStage read_triaxial(TableReader& r, const CompressStage& previous, int stage, int earlier) {
   TriaxialStage s;
+  // The first triaxial stage writes star-<k>.h5 (what the pipeline and the docs name); a later
+  // one by default its own star-stage<n>-<k>.h5, so two stages never write the same file.
+  if (earlier > 0) s.checkpoint = "star-stage" + std::to_string(stage);
   s.pressure = r.number_or("pressure", previous.pressure, 0, inf, true);
   s.friction = r.number("friction", 0, 10);
   s.strain_per_step = r.number_or("strain_per_step", s.strain_per_step, 0, 1e-3, true);
@@ -307,7 +311,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   if (!stages || !stages->is_array_of_tables())
     throw SceneError("scene " + path + ": needs at least one [[stage]] table");
   std::optional<CompressStage> previous;
-  int index = 0;
+  int index = 0, triaxial_stages = 0;
   for (const auto& node : *stages->as_array()) {
     const toml::table& t = *node.as_table();
     ++index;
@@ -325,7 +329,7 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       scene.stages.emplace_back(*previous);
     } else if (kind == "triaxial") {
       if (!previous) r.fail(*t.get("kind"), "kind", "needs a compress stage before it");
-      scene.stages.emplace_back(read_triaxial(r, *previous));
+      scene.stages.emplace_back(read_triaxial(r, *previous, index, triaxial_stages++));
     } else {
       r.fail(*t.get("kind"), "kind", "is not a stage kind (generate, compress, relax, triaxial)");
     }

@@ -7,6 +7,8 @@
 #include "libdem/io/atomic_file.hpp"
 #include "libdem/io/history.hpp"
 #include "libdem/io/text_file.hpp"
+#include "libdem/protocol/resume_check.hpp"
+#include "libdem/protocol/run_folder.hpp"
 #include "libdem/protocol/stages.hpp"
 
 namespace dem {
@@ -33,6 +35,10 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
   if (options.resume && !fs::is_directory(dir))
     throw std::runtime_error("--resume " + out_dir + ": no such run directory");
   fs::create_directories(dir);
+  // Held to the end: a second run into the folder stops here, naming this process.
+  const RunFolderLock lock(dir.string());
+  claim_run_folder(dir.string(), scene.text, scene.path, options.resume, options.force,
+                   options.resume ? "--resume" : "--out");
   const fs::path restart_path = dir / "restart.h5", history_path = dir / "history.h5";
 
   State initial;
@@ -47,15 +53,13 @@ SimulationResult simulate(const Scene& scene, const std::string& out_dir, const 
       throw std::runtime_error("--resume " + out_dir + ": the scene " + scene.path +
                                " differs from the one the run was started with (" + restart_path.string() +
                                " /parameters/scene)");
+    check_restart_against_scene(c.state, scene, "--resume " + restart_path.string());
     initial = std::move(c.state);
     if (fs::exists(history_path)) {
       history = read_history(history_path.string());
       std::erase_if(history.rows, [&](const Observables& o) { return o.step > initial.step; });
     }
   } else {
-    if (options.resume && fs::exists(dir / "scene.toml") && read_text((dir / "scene.toml").string()) != scene.text)
-      throw std::runtime_error("--resume " + out_dir + ": the scene " + scene.path + " differs from " +
-                               (dir / "scene.toml").string() + ", the one the run was started with");
     initial = generate_gas(scene);
     write_text_atomically((dir / "scene.toml").string(), scene.text);
   }

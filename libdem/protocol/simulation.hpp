@@ -1,6 +1,7 @@
 #pragma once
 // A scene run into a directory: DIR/<label>.h5 at the stages that name a checkpoint,
-// DIR/restart.h5 (always the latest restart point), DIR/history.h5, DIR/scene.toml.
+// DIR/restart.h5 (always the latest restart point), DIR/history.h5, DIR/scene.toml, and the
+// folder's marker and lock (run_folder.hpp).
 #include <functional>
 #include <string>
 
@@ -12,6 +13,9 @@ namespace dem {
 
 struct SimulationOptions {
   bool resume = false;  // continue from DIR/restart.h5
+  // Run into a folder that holds another scene's run or files that are not a run (its files
+  // are kept; the run's own are overwritten as it goes). Never for a resume.
+  bool force = false;
   std::function<void(double fraction, const std::string& status)> progress;
   std::int64_t stop_at_step = -1;  // >= 0: stop (with a restart checkpoint) at this global step
 };

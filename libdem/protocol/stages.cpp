@@ -238,8 +238,49 @@ void step_held_or_ramped(Engine& engine) {
   servo.strain_rate = kept;  // the ramp's rate stays stored until the next check
 }
 
+namespace {
+
+double largest_target_pressure(const Scene& scene) {
+  double p = 0;
+  for (const Stage& stage : scene.stages) {
+    if (const auto* c = std::get_if<CompressStage>(&stage)) p = std::max(p, c->pressure);
+    if (const auto* t = std::get_if<TriaxialStage>(&stage)) p = std::max(p, t->pressure);
+  }
+  return p;
+}
+
+// A quasi-static run keeps its kinetic energy far below p V (I^2 of it, I ~ 1e-2 at most) and its
+// pressure near its targets. A run past either bound by orders of magnitude has diverged (an
+// unstable time step, a state edited into nonsense): stopped with the reason, not run to max_steps.
+void check_not_diverged(const Scene& scene, const Engine& engine) {
+  const State& s = engine.state_without_pair_forces();
+  const double p_max = largest_target_pressure(scene), volume = s.cell.volume();
+  const double pressure = -engine.stress().trace() / 3.0;
+  double kinetic = 0;
+  const Particles& pt = s.particles;
+  for (std::size_t a = 0; a < pt.size(); ++a) {
+    kinetic += 0.5 * pt.mass[a] * pt.velocity[a].squaredNorm();
+    if (pt.rotates()) kinetic += 0.5 * pt.inertia[a] * pt.angular_velocity[a].squaredNorm();
+  }
+  const bool pressure_exploded = !(std::abs(pressure) <= 1e3 * p_max);
+  const bool energy_exploded = !(kinetic <= p_max * volume);
+  if (!pressure_exploded && !energy_exploded) return;
+  std::ostringstream msg;
+  msg << "scene " << scene.path << ": the run diverged at step " << s.step << " (stage " << s.stage_index + 1 << "): ";
+  if (pressure_exploded)
+    msg << "pressure " << pressure << " Pa, beyond 1000 x the scene's largest target " << p_max << " Pa";
+  else
+    msg << "kinetic energy " << kinetic << " J, beyond p V = " << p_max * volume
+        << " J (the largest target pressure times the cell's volume)";
+  msg << "; a time step too large for the contacts ([engine] time_step_safety, fire_max_step_factor)?";
+  throw StageFailure(msg.str());
+}
+
+}  // namespace
+
 bool after_step(const Scene& scene, const Engine& engine, const RunHooks& hooks) {
   const std::int64_t step = engine.state_without_pair_forces().step;
+  if (step % equilibrium_check_interval == 0) check_not_diverged(scene, engine);
   if (hooks.history_row && step % scene.history_interval == 0) hooks.history_row(measure(engine.state()));
   if (hooks.restart_checkpoint && scene.checkpoint_interval > 0 && step % scene.checkpoint_interval == 0)
     hooks.restart_checkpoint(engine.state());

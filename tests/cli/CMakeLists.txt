@@ -2,11 +2,11 @@
 set(tiny_out ${PROJECT_BINARY_DIR}/test-scratch/cli-tiny)
 add_test(NAME cli_simulate_tiny
          COMMAND ${CMAKE_COMMAND} -E env OMP_NUM_THREADS=1
-                 $<TARGET_FILE:granstiff> simulate ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml --out ${tiny_out})
+                 $<TARGET_FILE:granstiff> simulate ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml --out ${tiny_out} --force)
 set_tests_properties(cli_simulate_tiny PROPERTIES FIXTURES_SETUP cli_tiny FIXTURES_REQUIRED cli_tiny_user_files
                      TIMEOUT 300)
 # The run folder holds a user's file whose name contains ".tmp" and a temporary a killed granstiff
-# left: simulate --out sweeps only the latter.
+# left: simulate --out --force (the folder is not a run) sweeps only the latter.
 add_test(NAME cli_simulate_user_files_setup
          COMMAND /bin/sh -c "rm -rf \"$0\" && mkdir -p \"$0\" && echo mine > \"$0/notes.tmp.txt\" && echo litter > \"$0/.restart.h5.granstiff-tmp-1-0\""
                  ${tiny_out})
@@ -38,6 +38,13 @@ set_tests_properties(cli_simulate_bad_scene PROPERTIES
   PASS_REGULAR_EXPRESSION "granstiff: error: scene .*check_inspect_json.py:[0-9]+")
 add_test(NAME cli_help COMMAND $<TARGET_FILE:granstiff> --help)
 set_tests_properties(cli_help PROPERTIES PASS_REGULAR_EXPRESSION "simulate.*inspect")
+
+# A disk that fills up during simulate (a 300 kB tmpfs, mounted when run as root, else skipped):
+# a one-line error, exit 1, nothing half-written, and --resume finishes once there is room.
+add_test(NAME cli_simulate_full_disk
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_full_disk.py $<TARGET_FILE:granstiff>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/tiny.toml ${PROJECT_BINARY_DIR}/test-scratch/cli-full-disk)
+set_tests_properties(cli_simulate_full_disk PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 
 # kill -9 at random moments and --resume: star points bitwise as in an uninterrupted run.
 granstiff_test(cli_kill_resume_test kill_resume_test.cpp)

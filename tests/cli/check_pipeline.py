@@ -147,6 +147,16 @@ assert "| active-set iteration (`sliding_loading_consistent`) | not recorded |" 
 p = run(scene, "--out", out, "--report-only")
 assert "report:" in p.stdout
 
+# A seed folder whose scene.toml is current but one of whose star checkpoints another scene wrote
+# (here seed 6's, whose scene text differs in its seed): not reused, an error naming that file.
+foreign = os.path.join(scratch, "foreign")
+shutil.rmtree(foreign, ignore_errors=True)
+shutil.copytree(os.path.join(out, "seed-5"), os.path.join(foreign, "seed-5"))
+shutil.copy(os.path.join(out, "seed-6", "star-1.h5"), os.path.join(foreign, "seed-5", "star-1.h5"))
+p = run(scene, "--out", foreign, "--seeds", "1", "--threads", "1", ok=False)
+assert "seed-5/star-1.h5 is another scene" in p.stderr and "/parameters/scene" in p.stderr, p.stderr
+assert "reusing the checkpoints" not in p.stdout, p.stdout
+
 # Bad input.
 p = run("/nonexistent/scene.toml", "--out", out, ok=False)
 assert "granstiff: error: pipeline: scene /nonexistent/scene.toml: no such file" in p.stderr, p.stderr

@@ -93,6 +93,17 @@ TEST(Scene, CheckpointLabelsArePlainFileNamesOfTheirOwn) {
   EXPECT_NO_THROW(parse_scene(replace(base, "checkpoint = \"isotropic\"", "checkpoint = \"iso_1.0-b\""), "ok.toml"));
 }
 
+// Two triaxial stages in one scene each write their own star points: the first the names the
+// pipeline reads (star-<k>.h5), the second by default star-stage<n>-<k>.h5.
+TEST(Scene, TwoTriaxialStagesWriteStarPointsOfTheirOwn) {
+  const std::string triaxial = "[[stage]]\nkind = \"triaxial\"\nfriction = 0.4\nphi0 = 1.5e-3\nstar_points = [0.0, 0.1]\n";
+  const Scene scene = parse_scene(small_scene_text(100, 1e5, 0.4) + triaxial + triaxial, "two.toml");
+  const auto& first = std::get<TriaxialStage>(scene.stages[3]);
+  const auto& second = std::get<TriaxialStage>(scene.stages[4]);
+  EXPECT_EQ(first.checkpoint, "star");
+  EXPECT_EQ(second.checkpoint, "star-stage5");
+}
+
 TEST(Scene, ValuesThatCannotWorkAreRefusedUpFront) {
   const std::string base = small_scene_text(100, 1e5, 0.4);
   EXPECT_THAT(error_of(replace(base, "time_step_safety = 0.2", "time_step_safety = 1")),
