@@ -18,6 +18,8 @@ add_library(dem
   protocol/stages.cpp
   protocol/triaxial.cpp
   protocol/simulation.cpp
+  protocol/run_folder.cpp
+  protocol/resume_check.cpp
   protocol/probe.cpp
   protocol/import_packing.cpp
   io/packing_arrays.cpp
@@ -35,7 +37,7 @@ add_library(dem
 target_compile_features(dem PUBLIC cxx_std_20)
 target_include_directories(dem PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/granstiff>)
-target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES})
+target_link_libraries(dem PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE PkgConfig::TOMLPP ${HDF5_C_LIBRARIES} ZLIB::ZLIB)
 target_include_directories(dem PRIVATE ${HDF5_C_INCLUDE_DIRS} ${GRANSTIFF_GENERATED_DIR})
 add_dependencies(dem git_hash)
 target_compile_definitions(dem PRIVATE
@@ -77,7 +79,7 @@ set(dem_internal_headers
   force/simd/pack_avx512.hpp
   parallel/team.hpp parallel/cpu_use.hpp parallel/reduce.hpp
   engine/drift.hpp
-  protocol/stage_tools.hpp
+  protocol/stage_tools.hpp protocol/run_folder.hpp protocol/resume_check.hpp
   io/h5_util.hpp)
 list(TRANSFORM dem_public_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 list(TRANSFORM dem_internal_headers PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
