@@ -119,6 +119,11 @@ json report_json(const StaticSolveResult& r, const std::string& source, double r
   j["singular"] = r.singular;
   j["global_tether"] = r.global_tether;
   j["defined"] = r.defined;
+  json tether = json::array(), soft = json::array();
+  for (int m = 0; m < 6; ++m) tether.push_back(number(r.tether_share[m])), soft.push_back(number(r.soft_mode_share[m]));
+  j["tether_share"] = tether;
+  j["soft_mode_share"] = soft;
+  j["soft_mode_stiffness"] = r.soft_mode_stiffness;
   j["residual"] = r.residual;
   j["asymmetry"] = r.asymmetry;
   j["unbalanced_force_ratio"] = r.unbalanced_force_ratio;

@@ -1,5 +1,6 @@
 #include "libstiff/solve/static_solve.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <stdexcept>
@@ -24,6 +25,16 @@ Direction parse_direction(const std::string& s) {
 std::string to_string(ContactMode m) { return m == ContactMode::frozen ? "frozen" : "sliding"; }
 std::string to_string(Direction d) { return d == Direction::loading ? "loading" : "unloading"; }
 
+namespace {
+
+double mean_diagonal(const SparseMatrix& K) {
+  double sum = 0;
+  for (Eigen::Index k = 0; k < K.rows(); ++k) sum += std::abs(K.coeff(k, k));
+  return K.rows() ? sum / static_cast<double>(K.rows()) : 0.0;
+}
+
+}  // namespace
+
 StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& opt) {
   const auto t_start = Clock::now();
   StaticSolveResult R;
@@ -43,6 +54,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
   R.n_unknowns = static_cast<std::size_t>(setup.dofs.size);
   for (auto s : setup.states) R.n_sliding += s == ContactState::sliding;
   PreparedSystem system = prepare_system(net, setup, setup.states, opt, R.timings);
+  const double stiffness = mean_diagonal(system.K_solve);
 
   // Factor or iterate, all six strain columns at once. The consistent sliding solve re-solves
   // columns on nearby matrices: the factors are kept for that.
@@ -61,6 +73,7 @@ StaticSolveResult static_solve(const ContactNetwork& net, const SolveOptions& op
 
   // The state the tangent is taken at, and the verdict.
   network_stress(net, setup.rattlers, R);
+  measure_soft_shares(system.D, stiffness, net.volume(), R);
   give_verdict(quality, R);
   R.timings.total = seconds_since(t_start);
   return R;

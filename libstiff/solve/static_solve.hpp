@@ -72,6 +72,15 @@ struct StaticSolveResult {
   bool singular = false;      // K (after tethering local modes) numerically singular: tethered globally
   double global_tether = 0;   // the tether used then (added to every diagonal entry)
   bool defined = true;        // false: the load excites a floppy mode, A is not determined
+  // Per strain column m, how much of A_mm rests on stiffnesses the network hardly has: k |x_m|^2 /
+  // (V |A_mm|) (x_m the column's fluctuation, rotations as R_mean theta), the first-order change of
+  // A_mm if a spring k were added to (tether_share: removed from) every unknown. tether_share is
+  // that of the global tether (zero without one); soft_mode_share that of a spring of
+  // soft_mode_stiffness = 1e-6 of the mean diagonal of K: large when the fluctuation lives in
+  // modes that soft (docs/stiffness.md "Contacts, rattlers, floppy modes").
+  std::array<double, 6> tether_share{};
+  std::array<double, 6> soft_mode_share{};
+  double soft_mode_stiffness = 0;  // N/m
   double residual = 0;        // backward error of the untethered system K x = L
   double asymmetry = 0;       // max |K - K^T| / max |K|
   double unbalanced_force_ratio = 0;  // mean |net force| / mean |contact force| over active particles

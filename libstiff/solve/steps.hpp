@@ -86,6 +86,10 @@ void network_stress(const ContactNetwork& network, const RattlerRemoval& rattler
 
 // --- verdict (verdict.cpp) ---------------------------------------------------------------------
 
+// R.tether_share and R.soft_mode_share from the fluctuations (D: the system's scaling, `stiffness`:
+// its mean diagonal entry, `volume`: the cell's).
+void measure_soft_shares(const Eigen::VectorXd& D, double stiffness, double volume, StaticSolveResult& R);
+
 // Whether A is determined (R.defined), and the warnings about the network's state ahead of those
 // the solves gave.
 void give_verdict(const SolveQuality& quality, StaticSolveResult& R);

@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <random>
+#include <string>
 
 #include "libstiff/assembly/assembly.hpp"
 #include "libstiff/network/network.hpp"
@@ -153,6 +157,90 @@ TEST(HardCases, VanishingOverlapIsContinuous) {
     }
   }
   EXPECT_LT(previous, 1e-6);
+}
+
+// Two spheres of unequal radii in a skewed periodic cell, joined by all eight contacts of B with A's
+// images, with friction: rolling on each other (theta_B ~ -theta_A R_A / R_B) is not an exact zero
+// mode, as it is for equal radii, but one whose stiffness is the lever arms' differences, ~1e-6 of
+// the contacts'. K is regular (no tether), the residual is round-off, yet A rests on those modes:
+// the solve must say so. Equal radii (an exact zero mode, orthogonal to the load) stay defined.
+stiff::ContactNetwork two_sphere_cell(double radius_a, double radius_b) {
+  stiff::ContactNetwork net;
+  const double a = 2 * R / 0.9;
+  net.cell << 1.0, 0.03, -0.02, 0.01, 1.02, 0.04, 0.0, -0.03, 0.98;
+  net.cell *= a;
+  net.friction = 0.5;
+  net.position = {Vec3::Zero(), net.cell * Vec3(0.5, 0.5, 0.5) + Vec3(0.004, -0.003, 0.002) * a};
+  net.radius = {radius_a, radius_b};
+  net.id = {0, 1};
+  int k = 0;
+  for (int s0 : {-1, 0})
+    for (int s1 : {-1, 0})
+      for (int s2 : {-1, 0}) {
+        const stiff::Int3 shift(s0, s1, s2);
+        const Vec3 n = (net.position[1] + net.cell * shift.cast<double>() - net.position[0]).normalized();
+        stiff::ContactSprings sp;
+        sp.normal_stiffness = 1e5 * (1 + 0.1 * k);
+        sp.tangential_stiffness = 0.8 * sp.normal_stiffness;
+        sp.normal_force = 1e-2 * (1 + 0.05 * k);
+        sp.tangential_force = 0.2 * sp.normal_force * Vec3(1.0, 0.3 * k, -0.5).cross(n).normalized();
+        stiff::add_contact(net, 0, 1, shift, sp);
+        ++k;
+      }
+  return net;
+}
+
+double max_of(const std::array<double, 6>& v) { return *std::max_element(v.begin(), v.end()); }
+
+bool warns(const stiff::StaticSolveResult& r, const std::string& words) {
+  for (const auto& w : r.warnings)
+    if (w.find(words) != std::string::npos) return true;
+  return false;
+}
+
+TEST(HardCases, UnequalSpheresRollingOnEachOtherAreFlagged) {
+  for (bool geometric : {false, true}) {
+    SCOPED_TRACE(geometric);
+    const auto equal = solve(two_sphere_cell(R, R), geometric);
+    EXPECT_TRUE(equal.singular);  // the exact rolling modes are tethered
+    EXPECT_TRUE(equal.defined);
+    EXPECT_LT(max_of(equal.tether_share), 1e-9);
+    EXPECT_LT(max_of(equal.soft_mode_share), 1e-6);
+    const auto unequal = solve(two_sphere_cell(1.1 * R, 0.9 * R), geometric);
+    std::printf("  geometric %d: soft-mode share equal radii %.2e, unequal %.2e; residual %.2e\n", geometric,
+                max_of(equal.soft_mode_share), max_of(unequal.soft_mode_share), unequal.residual);
+    EXPECT_FALSE(unequal.singular);
+    EXPECT_LT(unequal.residual, 1e-10);
+    EXPECT_GT(max_of(unequal.soft_mode_share), 0.1);
+    EXPECT_FALSE(unequal.defined);
+    EXPECT_TRUE(warns(unequal, "nearly floppy"));
+  }
+}
+
+// A frictionless simple cubic lattice is floppy in shear (its planes slide) and rigid in
+// compression. Jittered by 1e-5 of the spacing it is regular, K x = L is solved to 1e-7, yet A1111
+// falls to 2 % of the lattice's: the compression now runs through the near-mechanisms. The solve
+// must not call that defined, and the unjittered lattice (exactly floppy, the load in K's range)
+// must stay defined.
+TEST(HardCases, NearlyFloppyCollapseIsNotDefined) {
+  const auto law = glass(0.0);
+  const dem::State lattice = simple_cubic(4, d, R, law);
+  const auto exact = solve(stiff::network_from_state(lattice, law));
+  EXPECT_TRUE(exact.singular);
+  EXPECT_TRUE(exact.defined);
+  EXPECT_LT(max_of(exact.tether_share), 1e-6);
+  dem::State jittered = lattice;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0, 1);
+  for (auto& s : jittered.particles.position)
+    for (int a = 0; a < 3; ++a) s[a] += 1e-5 * g(rng) / 4;  // reduced units: 1e-5 of the spacing
+  const auto r = solve(stiff::network_from_state(jittered, law));
+  std::printf("  A1111 jittered / lattice %.3e, residual %.2e, soft-mode share %.2e\n", r.A(0, 0) / exact.A(0, 0),
+              r.residual, max_of(r.soft_mode_share));
+  EXPECT_LT(r.A(0, 0), 0.1 * exact.A(0, 0));
+  EXPECT_LT(r.residual, 1e-6);  // what alone called this A defined
+  EXPECT_FALSE(r.defined);
+  EXPECT_TRUE(warns(r, "nearly floppy"));
 }
 
 }  // namespace
