@@ -21,6 +21,7 @@
 #include "libdem/protocol/scene.hpp"
 #include "libdem/protocol/stages.hpp"
 #include "libstiff/network/network.hpp"
+#include "libstiff/network/plausibility.hpp"
 #include "libstiff/solve/probe_sets.hpp"
 #include "libstiff/solve/report.hpp"
 #include "libstiff/solve/static_solve.hpp"
@@ -242,6 +243,14 @@ void register_probe(CLI::App& app) {
     if (threads > 0) omp_set_num_threads(threads);
     if (c.state.pair_forces.overlap.empty())
       throw std::runtime_error(a->checkpoint + ": the checkpoint's state has no contacts");
+    // The probes integrate from the stored forces and time step: a state that is no packing, or
+    // forces that are not its own, would give stress 0 or NaN that look like answers.
+    try {
+      stiff::check_plausible_state(c.state, dem::HertzMindlin::of(c.meta.material, c.state.friction));
+      stiff::check_stored_forces(c.state);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(a->checkpoint + ": " + e.what());
+    }
     const double read_seconds = since(t0);
     const double checkpoint_mu = c.state.friction;
     dem::Engine engine = dem::engine_from_checkpoint(c, a->checkpoint, a->mu);
@@ -321,8 +330,11 @@ void register_probe(CLI::App& app) {
     j["n_contacts"] = r.n_contacts;
     j["n_sliding"] = r.n_sliding;
     j["unbalanced_force_ratio"] = r.unbalanced_force_ratio;
-    j["converged"] = r.converged;
+    // NaN converges to nothing: a non-finite A is never reported as converged.
+    const bool finite = r.A.allFinite() && r.stress.allFinite();
+    j["converged"] = r.converged && finite;
     json warnings = json::array();
+    if (!finite) warnings.push_back("the probes gave a non-finite A or stress: no stiffness of this state");
     for (const auto& col : r.columns)
       if (col.done && !col.run.converged)
         warnings.push_back(std::string("column ") + dem::probe_column_names[col.column] +

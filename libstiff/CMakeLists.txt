@@ -15,6 +15,7 @@ find_library(MUMPS_common_LIBRARY mumps_common_seq REQUIRED)
 add_library(stiff
   network/network.cpp
   network/network_checkpoint.cpp
+  network/plausibility.cpp
   network/rattlers.cpp
   network/floppy.cpp
   assembly/contact_jacobian.cpp
@@ -52,7 +53,7 @@ target_compile_options(stiff PRIVATE -Wall -Wextra)
 # The interface (docs/design.md "Public and internal headers"); tests/layout checks that no public
 # header includes an internal one.
 set(stiff_public_headers
-  network/network.hpp network/rattlers.hpp network/floppy.hpp
+  network/network.hpp network/rattlers.hpp network/floppy.hpp network/plausibility.hpp
   assembly/assembly.hpp assembly/contact_jacobian.hpp assembly/dofs.hpp
   linear/solvers.hpp
   solve/static_solve.hpp solve/prepared_system.hpp solve/probe_sets.hpp solve/accuracy.hpp solve/report.hpp solve/stopwatch.hpp

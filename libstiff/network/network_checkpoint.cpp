@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "libstiff/network/network.hpp"
+#include "libstiff/network/plausibility.hpp"
 
 namespace stiff {
 
@@ -12,6 +13,7 @@ CheckpointNetwork read_checkpoint_network(const std::string& checkpoint_path, do
   const dem::Checkpoint& cp = out.checkpoint;
   out.law = dem::HertzMindlin::of(cp.meta.material, mu > 0 ? mu : cp.state.friction);
   try {
+    check_plausible_state(cp.state, out.law);
     out.network = network_from_state(cp.state, out.law);
   } catch (const std::exception& e) {
     throw std::runtime_error(checkpoint_path + ": " + e.what());

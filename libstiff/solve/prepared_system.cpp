@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "libstiff/network/plausibility.hpp"
 #include "libstiff/solve/steps.hpp"
 #include "libstiff/solve/stopwatch.hpp"
 
@@ -32,6 +33,7 @@ std::vector<std::uint8_t> cap_candidates(const ContactNetwork& net, const Rattle
 }
 
 NetworkSetup set_up_network(const ContactNetwork& net, const SolveOptions& opt, Timings& t) {
+  check_finite(net);
   NetworkSetup s;
   const auto t0 = Clock::now();
   s.rattlers = remove_rattlers(net);

@@ -13,6 +13,8 @@ namespace {
 // Relative residual of the untethered system above which the load excites a floppy mode.
 constexpr double excitation_residual = 1e-6;
 
+// How far above the largest affine component A may reach (prestress terms) before it is no answer.
+constexpr double affine_bound = 10;
 // Share of A_mm above which A rests on the tether, or on modes softer than the soft-mode spring.
 constexpr double tether_share_limit = 1e-3;
 // A near-isostatic packing near jamming legitimately leans on its soft modes (measured 3e-2 at 300
@@ -57,6 +59,17 @@ void give_verdict(const SolveQuality& quality, StaticSolveResult& R) {
                       " (contacts with vanishing overlap): expect an ill-conditioned K");
   R.warnings.insert(R.warnings.begin(), network.begin(), network.end());
 
+  // Relaxation can only lower the affine stiffness, up to the prestress terms: far above it, or not
+  // finite, A is no answer whatever the residual says.
+  const double affine = R.A_affine.cwiseAbs().maxCoeff(), largest = R.A.cwiseAbs().maxCoeff();
+  if (!R.A.allFinite() || !R.A_affine.allFinite()) {
+    R.defined = false;
+    R.warnings.push_back("A is not finite: no stiffness of this network");
+  } else if (largest > affine_bound * affine) {
+    R.defined = false;
+    R.warnings.push_back("A reaches " + sci(largest) + " Pa, " + sci(largest / affine) +
+                         " times the affine (Voigt) stiffness it cannot exceed by much: A is not determined");
+  }
   for (const FloppyMode& f : R.floppy_modes)
     if (f.excited) R.defined = false;
   if (!quality.converged) R.defined = false;

@@ -106,3 +106,41 @@ add_test(NAME cli_probe_unload_first_json
          COMMAND /usr/bin/python3 -c "import json,subprocess,sys; j=json.loads(subprocess.run(sys.argv[1:],check=True,capture_output=True,text=True).stdout); o=j['options']; u=j['unload_first']; c=lambda a,b: abs(a-b)<=1e-12*abs(b); assert c(o['unload_first'],2e-5) and o['reload_fraction']==0.5, o; assert c(u['unload']['strain'][2][2],2e-5) and c(u['unload']['strain'][0][0],-1e-5) and c(u['reload']['strain'][2][2],-1e-5), u; assert u['unload']['contacts']['at_cap_before']==j['prerelaxation']['contacts']['at_cap_after'] and u['reload']['contacts']['at_cap_after']==j['n_sliding'], (u, j['n_sliding']); assert all(c['contacts']['contacts_before']==j['n_contacts'] for c in j['columns'])"
                  $<TARGET_FILE:granstiff> probe ${tiny_triaxial_out}/star-1.h5 --direction unloading --strain 1e-6 --tolerance 1e-6 --json --threads 1)
 set_tests_properties(cli_probe_unload_first_json PROPERTIES FIXTURES_REQUIRED cli_tiny_triaxial TIMEOUT 300)
+
+# Implausible states (edited copies of the tiny isotropic checkpoint): solve and probe refuse each
+# with a one-line error naming the file, the field and the value, never an answer of NaN or 1e180.
+add_executable(edit_checkpoint edit_checkpoint.cpp)
+target_link_libraries(edit_checkpoint PRIVATE dem)
+target_include_directories(edit_checkpoint PRIVATE ${PROJECT_SOURCE_DIR})
+set(edited ${PROJECT_BINARY_DIR}/test-scratch/cli-edited)
+foreach(edit scale-cell absurd-history self-pair zero-time-step no-pair-forces frictionless)
+  add_test(NAME cli_edit_${edit}
+           COMMAND /bin/sh -c "mkdir -p \"$0\" && \"$1\" \"$2\" \"$0/$3.h5\" \"$3\""
+                   ${edited} $<TARGET_FILE:edit_checkpoint> ${tiny_out}/isotropic.h5 ${edit})
+  set_tests_properties(cli_edit_${edit} PROPERTIES FIXTURES_REQUIRED cli_tiny FIXTURES_SETUP cli_edited_${edit})
+endforeach()
+function(expect_refusal name edit regex)
+  add_test(NAME ${name} COMMAND $<TARGET_FILE:granstiff> ${ARGN} ${edited}/${edit}.h5)
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED cli_edited_${edit} WILL_FAIL FALSE
+                       PASS_REGULAR_EXPRESSION "granstiff: error: .*${edit}.h5: ${regex}")
+endfunction()
+expect_refusal(cli_solve_refuses_scaled_cell scale-cell "box/edges: the cell's face width along cell vector 1 is [0-9.e+-]+ m" solve)
+expect_refusal(cli_solve_refuses_absurd_history absurd-history "history/tangential_force: pair [0-9]+ .* 1e\\+150 N, above the Coulomb cap" solve)
+expect_refusal(cli_solve_refuses_self_contact self-pair "pairs: pair 0 joins particle [0-9]+ with its own periodic image" solve)
+expect_refusal(cli_probe_refuses_scaled_cell scale-cell "box/edges: the cell's face width" probe --threads 1)
+expect_refusal(cli_probe_refuses_zero_time_step zero-time-step "time_step: 0 s is not a positive time step" probe --threads 1)
+expect_refusal(cli_probe_refuses_missing_pair_forces no-pair-forces "contacts/overlap: pair 0 .* the stored pair forces are not this state's" probe --threads 1)
+# solve --contacts frozen on a frictionless state: every contact sticks with the Mindlin K_T of
+# mu = 1 (rotational unknowns, a warning), so shear is stiffer than the central-force network
+# that --contacts sliding (no contact at the cap: every K_T = 0) gives.
+add_test(NAME cli_solve_frozen_frictionless
+         COMMAND /usr/bin/python3 -c "import json,subprocess,sys
+run=lambda *o: json.loads(subprocess.run([sys.argv[1],'solve',sys.argv[2],'--json',*o],check=True,capture_output=True,text=True).stdout)
+f=run('--contacts','frozen'); c=run('--contacts','sliding')
+assert f['rotations'] and not c['rotations'], (f['rotations'], c['rotations'])
+assert 'frictionless' in f['warnings'][0] and 'mu = 1' in f['warnings'][0], f['warnings']
+assert not any('frictionless' in w for w in c['warnings']), c['warnings']
+G=lambda j: j['isotropic']['shear_modulus']
+assert G(f) > 1.2*G(c), (G(f), G(c))"
+                 $<TARGET_FILE:granstiff> ${edited}/frictionless.h5)
+set_tests_properties(cli_solve_frozen_frictionless PROPERTIES FIXTURES_REQUIRED cli_edited_frictionless)

@@ -243,4 +243,22 @@ TEST(HardCases, NearlyFloppyCollapseIsNotDefined) {
   EXPECT_TRUE(warns(r, "nearly floppy"));
 }
 
+// A network with absurd numbers in code (no reader to refuse them): a NaN stiffness is refused by
+// name (before, it solved to A = A_affine, "defined"); a stiffness of 1e200 N/m is never defined.
+TEST(HardCases, NonFiniteOrAbsurdNetworkIsRefusedOrNotDefined) {
+  const auto law = glass(1.0);
+  const stiff::ContactNetwork net = stiff::network_from_state(fcc_lattice(3, d, R, law), law);
+  stiff::ContactNetwork nan = net;
+  nan.normal_stiffness[3] = NAN;
+  try {
+    solve(nan, true);
+    ADD_FAILURE() << "a NaN stiffness was solved";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("contact 3 has normal_stiffness nan"), std::string::npos) << e.what();
+  }
+  stiff::ContactNetwork huge = net;
+  huge.normal_stiffness[3] = 1e200;
+  EXPECT_FALSE(solve(huge, true).defined);
+}
+
 }  // namespace
