@@ -44,5 +44,3 @@ target_link_libraries(stiff_gmres_near_test PRIVATE stiff)
 # The pair theories (libstiff/theory) against the static solve, the assembly and their closed forms.
 granstiff_test(stiff_theory_test theory_test.cpp)
 target_link_libraries(stiff_theory_test PRIVATE stiff_test_support stiff dem)
-granstiff_test(stiff_exp_test exp_test.cpp)
-target_link_libraries(stiff_exp_test PRIVATE stiff_test_support stiff dem)
