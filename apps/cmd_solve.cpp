@@ -3,6 +3,7 @@
 //                 [--tolerance T] [--max-iterations N] [--preconditioner auto|jacobi|block-jacobi|ichol|ilut]
 //                 [--json] [--out FILE.h5]
 // The static solve of a checkpoint's contact network (libstiff, docs/stiffness.md).
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -57,6 +58,9 @@ void print_summary(const stiff::StaticSolveResult& r, const nlohmann::json& j, c
   std::printf("  floppy spin modes %zu (tethered)%s%s\n", r.floppy_modes.size(),
               r.singular ? "; K singular beyond them: tethered globally" : "",
               r.defined ? "" : "; THE LOAD EXCITES FLOPPY MODES: A IS NOT DETERMINED");
+  std::printf("  share of A on soft stiffnesses (max over columns): global tether %.2e, nearly floppy modes %.2e\n",
+              *std::max_element(r.tether_share.begin(), r.tether_share.end()),
+              *std::max_element(r.soft_mode_share.begin(), r.soft_mode_share.end()));
   if (r.options.contacts == stiff::ContactMode::sliding) {
     std::printf("  consistency per strain column (11 22 33 23 13 12): stop sliding / start sliding / opening at %.0e"
                 " / solves\n   ",
