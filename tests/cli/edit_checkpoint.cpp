@@ -10,6 +10,7 @@
 #include <exception>
 #include <string>
 
+#include "libdem/force/neighbours.hpp"
 #include "libdem/io/checkpoint.hpp"
 
 int main(int argc, char** argv) {
@@ -32,6 +33,7 @@ int main(int argc, char** argv) {
     } else if (edit == "self-pair") {
       s.pairs.second[0] = s.pairs.first[0];
       s.pairs.shift[0] = dem::Int3(1, 0, 0);
+      dem::build_adjacency(s.pairs, s.particles.size());  // the reader checks it against the pairs
     } else if (edit == "zero-time-step") {
       s.time_step = 0;
     } else if (edit == "no-pair-forces") {
