@@ -94,12 +94,14 @@ const Scene& tiny_triaxial() {
   static const Scene scene = read_scene(std::string(GRANSTIFF_SOURCE_DIR) + "/tests/cli/tiny_triaxial.toml");
   return scene;
 }
+// Each test runs in a process of its own (ctest runs them side by side): folders named by the test.
 const fs::path& stopped_in_the_triaxial_stage() {
   static const fs::path dir = [] {
-    const fs::path straight_dir = scratch("restart-tiny-straight");
+    const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    const fs::path straight_dir = scratch("restart-tiny-straight-" + test);
     const SimulationResult straight = simulate(tiny_triaxial(), straight_dir.string(), {});
     EXPECT_TRUE(straight.finished);
-    const fs::path stopped_dir = scratch("restart-tiny-stopped");
+    const fs::path stopped_dir = scratch("restart-tiny-stopped-" + test);
     SimulationOptions stop;
     stop.stop_at_step = straight.final.step - 400;
     EXPECT_FALSE(simulate(tiny_triaxial(), stopped_dir.string(), stop).finished);
