@@ -38,8 +38,10 @@ for f in ["libdem/force/pair_sweep.hpp", "libdem/io/h5_util.hpp", "libstiff/solv
     assert not os.path.exists(os.path.join(prefix, "include/granstiff", f)), f"internal header installed: {f}"
 
 consumer_build = os.path.join(scratch, "consumer-build")
+# The sanitizer flags go to the consumer's compiler too: Eigen allocates differently under ASan
+# (its own aligned malloc), and a matrix allocated by the library must be freed the same way.
 run(cmake, "-S", consumer_src, "-B", consumer_build, "-DCMAKE_BUILD_TYPE=Release", f"-DCMAKE_PREFIX_PATH={prefix}",
-    f"-DCMAKE_CXX_COMPILER={cxx}", f"-DCMAKE_EXE_LINKER_FLAGS={linker_flags}")
+    f"-DCMAKE_CXX_COMPILER={cxx}", f"-DCMAKE_CXX_FLAGS={linker_flags}", f"-DCMAKE_EXE_LINKER_FLAGS={linker_flags}")
 run(cmake, "--build", consumer_build)
 ours = json.loads(run(os.path.join(consumer_build, "consumer"), checkpoint))
 cli = json.loads(run(os.path.join(prefix, "bin/granstiff"), "solve", checkpoint, "--contacts", "frozen", "--json"))
