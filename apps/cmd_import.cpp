@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -110,10 +109,7 @@ void register_import(CLI::App& app) {
       packing = a->format == "arrays" ? dem::read_packing_arrays(a->input) : dem::read_lammps_packing(a->input);
       if (!a->contacts.empty()) {
         // A dump's contacts must be of its last frame's timestep (a data file has none to check).
-        std::ifstream first_line(a->input);
-        std::string head;
-        std::getline(first_line, head);
-        const long long step = head.rfind("ITEM:", 0) == 0 ? dem::lammps_dump_timestep(a->input) : -1;
+        const long long step = dem::is_lammps_dump(a->input) ? dem::lammps_dump_timestep(a->input) : -1;
         if (a->format == "lammps") dem::read_lammps_contacts(a->contacts, packing, step);
         else dem::read_liggghts_contacts(a->contacts, packing, step);
       }

@@ -357,12 +357,16 @@ void read_liggghts_contacts(const std::string& path, ForeignPacking& p, long lon
   p.has_contacts = true;
 }
 
-ForeignPacking read_lammps_packing(const std::string& path) {
+bool is_lammps_dump(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument(path + ": cannot be opened");
   std::string first;
   std::getline(in, first);
-  return first.rfind("ITEM:", 0) == 0 ? read_lammps_dump(path) : read_lammps_data(path);
+  return first.rfind("ITEM:", 0) == 0;
+}
+
+ForeignPacking read_lammps_packing(const std::string& path) {
+  return is_lammps_dump(path) ? read_lammps_dump(path) : read_lammps_data(path);
 }
 
 }  // namespace dem

@@ -13,6 +13,7 @@ ForeignPacking read_lammps_dump(const std::string& path);
 
 // A data file (a line "N atoms" near the top) or a dump ("ITEM: TIMESTEP" first): read either.
 ForeignPacking read_lammps_packing(const std::string& path);
+bool is_lammps_dump(const std::string& path);  // its first line starts with "ITEM:"
 
 // The contacts of a `dump local` written with the commands docs/import.md gives (columns patom1
 // patom2, pair granular's tangential force on patom1 (pair/local p1 p2 p3) and x_1 - x_2 (p10 p11
